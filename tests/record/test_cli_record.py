@@ -24,24 +24,37 @@ def test_race_records_and_lists(tmp_path, capsys):
 
 @pytest.mark.parametrize("engine", ["fleet", "reference"])
 def test_ctrl_c_mid_race_leaves_an_incomplete_recording(tmp_path, capsys, monkeypatch, engine):
-    from racelab.crew.fleet import FleetCrew
+    from racelab.sim import fleet_loop
 
-    cls = RaceCrew if engine == "reference" else FleetCrew
-    real = cls.step
     n = {"k": 0}
+    if engine == "reference":          # Ctrl-C in the 500th crew step
+        real = RaceCrew.step
 
-    def step(self, *a, **kw):
-        n["k"] += 1
-        if n["k"] == 500:
-            raise KeyboardInterrupt
-        return real(self, *a, **kw)
+        def step(self, *a, **kw):
+            n["k"] += 1
+            if n["k"] == 500:
+                raise KeyboardInterrupt
+            return real(self, *a, **kw)
 
-    monkeypatch.setattr(cls, "step", step)
+        monkeypatch.setattr(RaceCrew, "step", step)
+    else:                              # Ctrl-C between two segments of the compiled loop
+        real_segment = fleet_loop.run_segment
+
+        def segment(*a):
+            n["k"] += 1
+            if n["k"] == 10:
+                raise KeyboardInterrupt
+            return real_segment(*a)
+
+        monkeypatch.setattr(fleet_loop, "run_segment", segment)
     assert main(["race", "table1", "--out", str(tmp_path), "--run-id", "cut", "--engine", engine]) == 130
     assert "INCOMPLETE" in capsys.readouterr().out
     t = read_race(tmp_path / "cut")
     assert not bool(t["meta"]["complete"].iloc[0])
-    assert len(t["states"]) == 499
+    if engine == "reference":
+        assert len(t["states"]) == 499
+    else:
+        assert 1 < len(t["states"]) < 1693 and t["states"]["x"].notna().all()
     assert (tmp_path / "cut.rrd").stat().st_size > 0
     assert list_races(tmp_path)["complete"].tolist() == [False]
 

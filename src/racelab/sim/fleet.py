@@ -162,7 +162,7 @@ def _wind_groups(races):
     return [(wind, np.concatenate([races[r].idx for r in rs])) for wind, rs in groups]
 
 
-def _engine(scenarios, externals, interactions, on_step):
+def _engine(scenarios, externals, interactions, on_step, compiled=None):
     """Step all races together; returns one RaceLog per race."""
     if interactions is not None and not isinstance(interactions, InteractionParams):
         raise ConfigError("interactions", f"expected InteractionParams or None, got {type(interactions).__name__}")
@@ -245,9 +245,23 @@ def _engine(scenarios, externals, interactions, on_step):
     n_ev = 0
     boat_steps = 0
     t_run = time.perf_counter()
+    wp = None
+    loop = np.zeros(3, dtype=np.int64)     # the compiled loop's [step, phase, boat_steps]
+    if compiled is not False and on_step is None and not ext_idx and _fast.COMPILED:
+        from racelab.wind.compiled import compile_winds
+
+        wp = compile_winds([w for w, _ in wgroups])
+    if compiled is True and wp is None:
+        raise ConfigError("compiled", "the compiled loop needs numba, no Python crews, no on_step and WindField "
+                                      "winds")
     try:
-        tws, twd = wind_at(t, x)
-        while True:
+        if wp is not None:
+            _run_compiled(loop, wp, wgroups, x, xn, c, dt, cdt, k_ctl, models, crew, auto, inter, race_of, active,
+                          racing, race_steps, last, (states, *(ctl_log[k] for k in CONTROL_FIELDS), aws_log, awa_log,
+                                                     tws_log, twd_log), events, local, status, fin_t, emit)
+        if wp is None:
+            tws, twd = wind_at(t, x)
+        while wp is None:
             tw_eff, td_eff = (tws, twd) if inter is None else inter.shadow(x, tws, twd, active)
             aws, awa = apparent(x, tw_eff, td_eff)
             if step % k_ctl == 0:
@@ -336,6 +350,9 @@ def _engine(scenarios, externals, interactions, on_step):
             t = step * dt
     except KeyboardInterrupt:
         aborted = "interrupted (Ctrl-C)"
+    if wp is not None:
+        step, boat_steps = int(loop[0]), int(loop[2])
+        t = step * dt
     last_timing.clear()
     last_timing.update(setup=t_run - t_setup, steps=time.perf_counter() - t_run, boat_steps=boat_steps,
                        n_steps=int(step))
@@ -355,8 +372,80 @@ def _engine(scenarios, externals, interactions, on_step):
     return races, logs
 
 
+def _run_compiled(loop, wp, wgroups, x, xn, c, dt, cdt, k_ctl, models, crew, auto, inter, race_of, active, racing,
+                  race_steps, last, logs, events, local, status, fin_t, emit):
+    """The step loop of :func:`_engine` run by :func:`racelab.sim.fleet_loop.run_segment` (bit for bit the
+    same race); Python only decodes events and writes statuses between segments."""
+    from numba.typed import List
+
+    from racelab.physics.dynamics import RUNAWAY_FROUDE
+    from racelab.sim import fleet_loop as FL
+
+    n = x.shape[0]
+    wg = np.zeros(n, dtype=np.int64)
+    for g, (_, idx) in enumerate(wgroups):
+        wg[idx] = g
+    kinds: dict[int, int] = {}
+    packs = List()
+    mi = np.empty(n, dtype=np.int64)
+    for i, m in enumerate(models):
+        if id(m) not in kinds:
+            kinds[id(m)] = len(packs)
+            packs.append(_fast.pack(m))
+        mi[i] = kinds[id(m)]
+    lim_speed = np.array([RUNAWAY_FROUDE * m.hull_speed for m in models], dtype=float)
+    crew_arrs = (crew.fp, crew.ip, crew.fs, crew.is_, crew.legs, crew.tws_grid, crew.beat_tab, crew.vmg_tab,
+                 crew.prof_s, crew.prof_f, crew.prof_n, crew.tab_tws, crew.tab_twa, crew.tab_reef, crew.tab_flat,
+                 crew.tab_plan)
+    zi = np.zeros(n, dtype=np.int64)
+    if inter is not None:
+        sh = inter.params.shadow
+        sh_par = sh.as_array() if sh is not None else np.zeros(8)
+        crew.ia_code, crew.ia_part, crew.ia_v = inter.code, inter.part, inter.vals
+        inter.fmax = np.ascontiguousarray(inter.fmax, dtype=float)
+        inter.src = np.ascontiguousarray(inter.src, dtype=np.int64)
+        ia_state = (inter.fmax, inter.src, inter.code, inter.part, inter.vals, inter._awa,
+                    np.array([int(inter._have_awa)], dtype=np.int64), zi.copy(), zi.copy(), np.zeros(n, np.bool_))
+        ia_par, bl, mast, shadow_on = inter._par, inter.bl, inter.mast, sh is not None
+    else:
+        sh_par = np.zeros(8)
+        ia_state = (np.zeros(n), np.full(n, -1, np.int64), crew.ia_code, crew.ia_part, crew.ia_v, np.zeros(n),
+                    np.zeros(1, np.int64), zi.copy(), zi.copy(), np.zeros(n, np.bool_))
+        ia_par, bl, mast, shadow_on = np.zeros(10), np.zeros(n), np.zeros(n), False
+    ctl = (c["delta"], c["reef"], c["flat"], c["twist"], c["plan"])
+    tws, twd, tw_eff, td_eff, aws, awa = (np.empty(n) for _ in range(6))
+    bad = np.zeros(n, dtype=np.int64)
+    done = np.zeros(n, dtype=np.bool_)
+    parallel = _fast._use_parallel(None, n)
+    max_steps = max(1, 400_000 // n)          # a call lasts well under a second: Ctrl-C stays responsive
+    FL.fill_wind(wp, wg, 0.0, x, tws, twd)
+    while True:
+        code = FL.run_segment(loop, max_steps, dt, cdt, k_ctl, parallel, packs, mi, wp, wg, x, xn, ctl, tws, twd,
+                              tw_eff, td_eff, aws, awa, crew_arrs, crew._ev, auto, inter is not None, shadow_on,
+                              sh_par, ia_par, race_of, bl, mast, ia_state, active, racing, race_steps, last,
+                              lim_speed, logs, bad, done)
+        if code == FL.EXIT_DONE:
+            break
+        if code == FL.EXIT_EVENTS:
+            emit(crew.events())
+        elif code == FL.EXIT_STEP:
+            t = (int(loop[0]) - 1) * dt
+            for i in np.nonzero(bad)[0]:
+                status[i] = HEALTH_MESSAGES[int(bad[i])]
+                events[race_of[i]].append((t + dt, int(local[i]), "physics", "race_end", status[i],
+                                           {"code": int(bad[i])}))
+            for i in np.nonzero(done)[0]:
+                fin_t[i] = t + dt
+                status[i] = "finished"
+                events[race_of[i]].append((t + dt, int(local[i]), "race", "finish", f"finished at {t + dt:.1f} s",
+                                           {"t": t + dt}))
+    if inter is not None:
+        inter._have_awa = bool(ia_state[6][0])
+        inter._twd = td_eff.copy()
+
+
 def run_fleet(sc: Scenario, *, interactions: InteractionParams | None = InteractionParams(),
-              external: dict[str, object] | None = None, on_step=None) -> RaceResult:
+              external: dict[str, object] | None = None, on_step=None, compiled: bool | None = None) -> RaceResult:
     """Run a scenario with the vectorised fleet engine; the same scenario and seed give the same race.
 
     Parameters
@@ -371,26 +460,31 @@ def run_fleet(sc: Scenario, *, interactions: InteractionParams | None = Interact
     on_step : callable, optional
         ``on_step(t, step, x, controls, new_events)`` after each recorded step; a truthy return stops
         the race (``aborted = 'stopped by the caller'``).
+    compiled : bool, optional
+        The step loop: None (default) runs it compiled (:mod:`racelab.sim.fleet_loop`) when it can (numba,
+        no Python crews, no ``on_step``, :class:`~racelab.wind.models.WindField` winds) and in Python
+        otherwise; False forces the Python loop, True requires the compiled one. The race is the same.
 
     Returns
     -------
     RaceResult
         As :func:`~racelab.sim.race.run_race`. Ctrl-C returns the partial race with ``log.aborted`` set.
     """
-    _, logs = _engine([sc], [external], interactions, on_step)
+    _, logs = _engine([sc], [external], interactions, on_step, compiled)
     return race_result(sc, logs[0])
 
 
-def run_batch(scenarios, *, interactions: InteractionParams | None = None) -> list[RaceResult]:
+def run_batch(scenarios, *, interactions: InteractionParams | None = None,
+              compiled: bool | None = None) -> list[RaceResult]:
     """Many independent races stepped together as one vectorised fleet; one result per scenario.
 
     Every scenario must have the same ``dt`` and ``control_dt``. Each result equals
-    ``run_fleet(sc, interactions=interactions)`` for that scenario alone.
+    ``run_fleet(sc, interactions=interactions)`` for that scenario alone. ``compiled``: as :func:`run_fleet`.
     """
     scenarios = list(scenarios)
     if not scenarios:
         raise ConfigError("scenarios", "run_batch needs at least one scenario")
-    _, logs = _engine(scenarios, [None] * len(scenarios), interactions, None)
+    _, logs = _engine(scenarios, [None] * len(scenarios), interactions, None, compiled)
     return [race_result(sc, lg) for sc, lg in zip(scenarios, logs)]
 
 

@@ -1,0 +1,280 @@
+r"""The fleet engine's race loop compiled: many steps per call, no Python per step.
+
+:func:`racelab.sim.fleet._engine` runs one race step as ~20 calls into numba kernels and NumPy, about
+60 microseconds of interpreter time per step whatever the fleet size: for a solo race that is 90 % of
+the run (issue 3's 1 NM leg in 210 ms, the physics and crew taking 30 ms of it). :func:`run_segment`
+is the same step, in the same order with the same kernels, looped inside numba:
+
+wind at the boats (:func:`racelab.wind.compiled.wind_at`) -> shadows
+(:func:`racelab.wind.shadow._fleet_shadow`) -> apparent wind (``physics.fast._loads``) -> every
+``k_ctl`` steps interactions (:func:`racelab.sim.interact._detect`) and crews
+(:func:`racelab.crew.fleet_kernels.crew_step`) -> log -> race ends -> physics (``physics.fast._rk4_s``)
+-> health -> next wind -> leg progress (:func:`racelab.crew.fleet_kernels.legs_step`).
+
+It returns to Python only when Python has something to do, and the caller resumes it where it stopped:
+
+* ``EXIT_EVENTS``: a crew step emitted events. They are decoded at once (their text reads the crew
+  state of that moment, e.g. the current leg), then the step resumes after the crew (phase 1);
+* ``EXIT_STEP``: a boat failed its health check or finished: Python writes the events and statuses;
+* ``EXIT_YIELD``: ``max_steps`` steps ran (Ctrl-C is seen between calls, so a long race can still be
+  interrupted and keeps what it logged);
+* ``EXIT_DONE``: no race is being stepped any more.
+
+Bit for bit the race of the per-step loop (``tests/sim/test_fleet_loop.py`` compares the two on every
+built-in scenario, with and without interactions, solo, fleets and batches). Python crews (a person at
+the helm), ``on_step`` callbacks and wind objects that are not :class:`~racelab.wind.models.WindField`
+keep the per-step loop.
+
+``loop`` (an int64 array) carries the loop state across calls: ``[step, phase, boat_steps]``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from racelab._jit import HAVE_NUMBA, njit
+from racelab.crew import fleet_kernels as K
+from racelab.physics import fast as F
+from racelab.physics.dynamics import CAPSIZE_HEEL
+from racelab.sim.interact import _detect
+from racelab.wind.compiled import wind_at
+from racelab.wind.shadow import _fleet_shadow
+
+if HAVE_NUMBA:  # pragma: no cover - depends on the environment
+    from numba import prange
+else:  # pragma: no cover
+    prange = range
+
+EXIT_DONE, EXIT_EVENTS, EXIT_STEP, EXIT_YIELD = 0, 1, 2, 3
+_PI = math.pi
+_TWO_PI = 2.0 * math.pi
+
+
+@njit(error_model="numpy")
+def _check_boat(fm, twist, plan):
+    if plan < 0 or plan >= fm.plans.shape[0]:
+        raise IndexError("plan index out of range")
+    if twist < 0.0 or twist >= 1.0:
+        raise ValueError("twist must lie in [0, 1) (t = 0 is the untwisted reference)")
+
+
+@njit(error_model="numpy")
+def _apparent(models, mi, x, cd, cr, cf, ct, cp, tws, twd, aws, awa):
+    for i in range(x.shape[0]):
+        fm = models[mi[i]]
+        _check_boat(fm, ct[i], cp[i])
+        twa = (twd[i] - x[i, 2] + np.pi) % (2.0 * np.pi) - np.pi
+        ld = F._loads(fm, x[i, 4], x[i, 5], x[i, 3], x[i, 6], x[i, 7], tws[i], twa, cd[i], cr[i], cf[i], ct[i],
+                      cp[i])
+        aws[i] = ld[4]
+        awa[i] = ld[5]
+
+
+@njit(error_model="numpy")
+def _rk4_boat(models, mi, i, x, xn, cd, cr, cf, ct, cp, tws, twd, dt):
+    fm = models[mi[i]]
+    _check_boat(fm, ct[i], cp[i])
+    y = F._rk4_s(fm, x[i, 0], x[i, 1], x[i, 2], x[i, 3], x[i, 4], x[i, 5], x[i, 6], x[i, 7], cd[i], cr[i], cf[i],
+                 ct[i], cp[i], tws[i], twd[i], dt)
+    for k in range(8):
+        xn[i, k] = y[k]
+
+
+@njit(error_model="numpy")
+def _physics_serial(models, mi, x, xn, cd, cr, cf, ct, cp, tws, twd, active, dt):
+    for i in range(x.shape[0]):
+        if active[i]:
+            _rk4_boat(models, mi, i, x, xn, cd, cr, cf, ct, cp, tws, twd, dt)
+        else:
+            for k in range(8):
+                xn[i, k] = x[i, k]
+
+
+@njit(error_model="numpy", parallel=True)
+def _physics_parallel(models, mi, x, xn, cd, cr, cf, ct, cp, tws, twd, active, dt):
+    for i in prange(x.shape[0]):
+        if active[i]:
+            _rk4_boat(models, mi, i, x, xn, cd, cr, cf, ct, cp, tws, twd, dt)
+        else:
+            for k in range(8):
+                xn[i, k] = x[i, k]
+
+
+@njit(error_model="numpy")
+def _health(x, i, lim_speed):
+    """racelab.physics.dynamics.health of one boat: 0 ok, 1 non-finite, 2 capsized, 3 runaway."""
+    finite = True
+    for k in range(8):
+        if not math.isfinite(x[i, k]):
+            finite = False
+    if not finite:
+        return 1
+    if abs(x[i, 3]) > CAPSIZE_HEEL:
+        return 2
+    if math.hypot(x[i, 4], x[i, 5]) > lim_speed[i] or abs(x[i, 7]) > 3.0 or abs(x[i, 6]) > 5.0:
+        return 3
+    return 0
+
+
+@njit(error_model="numpy")
+def _wind(wp, wg, t, x, tws, twd):
+    base, travel, comp_off, comp, tab_x, tab_y, tab_y2 = wp
+    for i in range(x.shape[0]):
+        tws[i], twd[i] = wind_at(base, travel, comp_off, comp, tab_x, tab_y, tab_y2, wg[i], t, x[i, 0], x[i, 1])
+
+
+@njit(error_model="numpy")
+def fill_wind(wp, wg, t, x, tws, twd):
+    """The true wind at every boat (x (N, 8)) at time t, into tws, twd."""
+    _wind(wp, wg, t, x, tws, twd)
+
+
+@njit(error_model="numpy")
+def run_segment(loop, max_steps, dt, cdt, k_ctl, parallel,
+                models, mi, wp, wg, x, xn, ctl, tws, twd, tw_eff, td_eff, aws, awa,
+                crew, ev, auto, ia_on, shadow_on, sh_par, ia_par, race_of, bl, mast, ia_state,
+                active, racing, race_steps, last, lim_speed, logs, bad_code, done):
+    """Step the fleet until something needs Python (see the module docstring); returns the exit code.
+
+    ``ctl`` = (delta, reef, flat, twist, plan); ``crew`` = the FleetCrew arrays in crew_step's order;
+    ``ev`` = its event slots; ``ia_state`` = (fmax, src, code, part, vals, awa_last, have_awa (1,),
+    duck_state, duck_partner, tacking); ``logs`` = (states, delta, reef, flat, twist, plan, aws, awa,
+    tws, twd).
+    """
+    cd, cr, cf, ct, cp = ctl
+    (fp, ip, fs, is_, legs, tws_grid, beat_tab, vmg_tab, prof_s, prof_f, prof_n, tab_tws, tab_twa, tab_reef,
+     tab_flat, tab_plan) = crew
+    ev_n, ev_b, ev_c, ev_t, ev_v = ev
+    fmax, src, code, part, vals, awa_last, have_awa, duck_state, duck_partner, tacking = ia_state
+    st_log, d_log, r_log, f_log, t_log, p_log, aws_log, awa_log, tws_log, twd_log = logs
+    n = x.shape[0]
+    n_races = racing.size
+    side = np.empty(n)
+    theta = np.empty(n)
+    per_race = np.zeros(n_races, dtype=np.int64)
+    ran = 0
+    while True:
+        step = loop[0]
+        t = step * dt
+        if loop[1] == 0:
+            # ---- wind at the boats, shadows, apparent wind ----
+            if shadow_on:
+                for i in range(n):
+                    twa = (twd[i] - x[i, 2] + np.pi) % (2.0 * np.pi) - np.pi
+                    a = awa_last[i] if have_awa[0] != 0 else twa
+                    side[i] = 1.0 if twa >= 0.0 else -1.0
+                    theta[i] = x[i, 2] + a
+                # speed -> tw_eff, dtwd -> td_eff (as Interactions.shadow)
+                _fleet_shadow(sh_par, x[:, 0].copy(), x[:, 1].copy(), theta, side, tws, mast, race_of, active,
+                              tw_eff, td_eff, fmax, src, n < 64)
+                for i in range(n):
+                    tw_eff[i] = tws[i] * tw_eff[i]
+                    td_eff[i] = (twd[i] + td_eff[i]) % _TWO_PI
+            else:
+                for i in range(n):
+                    tw_eff[i] = tws[i]
+                    td_eff[i] = twd[i]
+            _apparent(models, mi, x, cd, cr, cf, ct, cp, tw_eff, td_eff, aws, awa)
+            # ---- interactions and crews ----
+            if step % k_ctl == 0:
+                if ia_on:
+                    for i in range(n):
+                        awa_last[i] = awa[i]
+                        duck_state[i] = is_[i, K.IS_N_STATE]
+                        duck_partner[i] = is_[i, K.IS_D_PARTNER]
+                        m = is_[i, K.IS_MODE]
+                        tacking[i] = m == K.M_TACK_PID or m == K.M_TACK_PRESC
+                    have_awa[0] = 1
+                    _detect(x, td_eff, awa, race_of, active, bl, duck_state, duck_partner, tacking, fmax, src,
+                            ia_par, code, part, vals)
+                for i in range(n):
+                    ev_n[i] = 0
+                if parallel:
+                    K.crew_step_parallel(fp, ip, fs, is_, legs, tws_grid, beat_tab, vmg_tab, prof_s, prof_f, prof_n,
+                                         tab_tws, tab_twa, tab_reef, tab_flat, tab_plan, auto, active, t, x, tw_eff,
+                                         td_eff, aws, awa, cd, cr, cf, ct, cp, cdt, code, part, vals, ev_n, ev_b, ev_c,
+                                         ev_t, ev_v)
+                else:
+                    K.crew_step(fp, ip, fs, is_, legs, tws_grid, beat_tab, vmg_tab, prof_s, prof_f, prof_n, tab_tws,
+                                tab_twa, tab_reef, tab_flat, tab_plan, auto, active, t, x, tw_eff, td_eff, aws, awa,
+                                cd, cr, cf, ct, cp, cdt, code, part, vals, ev_n, ev_b, ev_c, ev_t, ev_v)
+                any_ev = False
+                for i in range(n):
+                    if ev_n[i] > 0:
+                        any_ev = True
+                        if ev_n[i] > ev_c.shape[1]:
+                            raise RuntimeError("fleet crew event slots overflow")
+                if any_ev:
+                    loop[1] = 1
+                    return EXIT_EVENTS
+        loop[1] = 0
+        # ---- log ----
+        for i in range(n):
+            for k in range(8):
+                st_log[step, i, k] = x[i, k]
+            d_log[step, i] = cd[i]
+            r_log[step, i] = cr[i]
+            f_log[step, i] = cf[i]
+            t_log[step, i] = ct[i]
+            p_log[step, i] = cp[i]
+            aws_log[step, i] = aws[i]
+            awa_log[step, i] = awa[i]
+            tws_log[step, i] = tw_eff[i]
+            twd_log[step, i] = td_eff[i]
+        for r in range(n_races):
+            if racing[r]:
+                last[r] = step
+        # ---- races that end at this step (time limit, or no boat racing) ----
+        for r in range(n_races):
+            per_race[r] = 0
+        for i in range(n):
+            if active[i]:
+                per_race[race_of[i]] += 1
+        any_racing = False
+        for r in range(n_races):
+            if racing[r] and (race_steps[r] == step or per_race[r] == 0):
+                racing[r] = False
+            any_racing = any_racing or racing[r]
+        for i in range(n):
+            if not racing[race_of[i]]:
+                active[i] = False
+        if not any_racing:
+            return EXIT_DONE
+        n_act = 0
+        for i in range(n):
+            if active[i]:
+                n_act += 1
+        loop[2] += n_act
+        # ---- physics, health ----
+        if parallel:
+            _physics_parallel(models, mi, x, xn, cd, cr, cf, ct, cp, tw_eff, td_eff, active, dt)
+        else:
+            _physics_serial(models, mi, x, xn, cd, cr, cf, ct, cp, tw_eff, td_eff, active, dt)
+        stop = False
+        for i in range(n):
+            bad_code[i] = 0
+            c = _health(xn, i, lim_speed)
+            if active[i] and c != 0:
+                active[i] = False
+                bad_code[i] = c
+                for k in range(8):
+                    xn[i, k] = x[i, k]
+                stop = True
+        # ---- next wind, leg progress ----
+        _wind(wp, wg, (step + 1) * dt, xn, tws, twd)
+        K.legs_step(fp, ip, fs, is_, legs, active, t + dt, x, xn, twd, done)
+        for i in range(n):
+            if done[i]:
+                active[i] = False
+                stop = True
+        for i in range(n):
+            for k in range(8):
+                x[i, k] = xn[i, k]
+        loop[0] = step + 1
+        ran += 1
+        if stop:
+            return EXIT_STEP
+        if ran >= max_steps:
+            return EXIT_YIELD
