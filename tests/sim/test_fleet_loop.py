@@ -155,3 +155,21 @@ def test_a_one_mile_leg_finishes():
     a, b = _both(sc, interactions=None)
     assert_same_race(a, b)
     assert b.boats[0]["status"] == "finished"
+
+
+def test_apparent_only_is_the_force_model_apparent_wind():
+    """The loop's apparent wind skips the forces: the same aws, awa as physics.fast._loads, bit for bit."""
+    from racelab.sim.fleet_loop import apparent_only
+    from racelab.sim.race import _dynamic
+
+    rng = np.random.default_rng(7)
+    for yacht in ("iacc", "j70", "yd41"):
+        fm = F.pack(_dynamic(load_yacht(yacht)))
+        for _ in range(300):
+            u, v = rng.uniform(-1.0, 8.0), rng.uniform(-1.0, 1.0)
+            phi, p, r = rng.uniform(-0.5, 0.5), rng.uniform(-0.2, 0.2), rng.uniform(-0.3, 0.3)
+            tws, twa = rng.uniform(0.0, 15.0), rng.uniform(-math.pi, math.pi)
+            reef, flat, twist = rng.uniform(0.5, 1.0), rng.uniform(0.5, 1.0), rng.uniform(0.0, 0.9)
+            plan = int(rng.integers(0, fm.plans.shape[0]))
+            ld = F._loads(fm, u, v, phi, p, r, tws, twa, 0.05, reef, flat, twist, plan)
+            assert apparent_only(fm, u, v, p, r, tws, twa, reef, twist, plan) == (ld[4], ld[5])

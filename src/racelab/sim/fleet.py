@@ -416,7 +416,7 @@ def _run_compiled(loop, wp, wgroups, x, xn, c, dt, cdt, k_ctl, models, crew, aut
     tws, twd, tw_eff, td_eff, aws, awa = (np.empty(n) for _ in range(6))
     bad = np.zeros(n, dtype=np.int64)
     done = np.zeros(n, dtype=np.bool_)
-    parallel = _fast._use_parallel(None, n)
+    parallel = _fast._use_parallel(n >= FL.PARALLEL_MIN_BOATS, n)
     max_steps = max(1, 400_000 // n)          # a call lasts well under a second: Ctrl-C stays responsive
     FL.fill_wind(wp, wg, 0.0, x, tws, twd)
     while True:

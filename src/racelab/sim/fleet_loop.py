@@ -48,6 +48,10 @@ else:  # pragma: no cover
     prange = range
 
 EXIT_DONE, EXIT_EVENTS, EXIT_STEP, EXIT_YIELD = 0, 1, 2, 3
+#: From this many boats the loop steps physics and crews on numba's threads (the same numbers either way).
+#: Lower than physics.fast.PARALLEL_MIN_BOATS: here a parallel region costs only its thread wake-up, no
+#: Python call (on 2 cores: 100 boats with all interactions X ms/step serial, Y parallel).
+PARALLEL_MIN_BOATS = 64
 _PI = math.pi
 _TWO_PI = 2.0 * math.pi
 
@@ -61,15 +65,26 @@ def _check_boat(fm, twist, plan):
 
 
 @njit(error_model="numpy")
+def apparent_only(fm, u, v, p, r, tws, twa, reef, twist, plan):
+    """(aws, awa) of ``physics.fast._loads`` without its forces: the same operations as its first lines
+    (the apparent wind at the centre of effort, MODEL.md section 4), a fifth of its cost.
+    ``tests/sim/test_fleet_loop.py`` checks it against ``_loads`` bit for bit."""
+    ctwa = math.cos(twa)
+    stwa = math.sin(twa)
+    aws0, awa0 = F._apparent_wind(tws, ctwa, stwa, u, v)
+    z_opt = F._plan_lookup(fm.plans, plan, F.T_ZCE, awa0)
+    x_ce = F._plan_lookup(fm.plans, plan, F.T_XCE, awa0)
+    z_ce = z_opt * reef * (1.0 - twist)
+    return F._apparent_wind(tws, ctwa, stwa, u, v + r * x_ce + p * z_ce)
+
+
+@njit(error_model="numpy")
 def _apparent(models, mi, x, cd, cr, cf, ct, cp, tws, twd, aws, awa):
     for i in range(x.shape[0]):
         fm = models[mi[i]]
         _check_boat(fm, ct[i], cp[i])
         twa = (twd[i] - x[i, 2] + np.pi) % (2.0 * np.pi) - np.pi
-        ld = F._loads(fm, x[i, 4], x[i, 5], x[i, 3], x[i, 6], x[i, 7], tws[i], twa, cd[i], cr[i], cf[i], ct[i],
-                      cp[i])
-        aws[i] = ld[4]
-        awa[i] = ld[5]
+        aws[i], awa[i] = apparent_only(fm, x[i, 4], x[i, 5], x[i, 6], x[i, 7], tws[i], twa, cr[i], ct[i], cp[i])
 
 
 @njit(error_model="numpy")

@@ -122,8 +122,12 @@ def _length(par, tws, h):
 @njit(error_model="numpy")
 def _coef(par, xa, ya, theta, h, length, px, py):
     """f of one source at one point (the module docstring's wake strength)."""
-    st = math.sin(theta)
-    ct = math.cos(theta)
+    return _coef_sc(par, xa, ya, math.sin(theta), math.cos(theta), h, length, px, py)
+
+
+@njit(error_model="numpy")
+def _coef_sc(par, xa, ya, st, ct, h, length, px, py):
+    """:func:`_coef` with sin and cos of the source's wind direction given (a fleet computes them once)."""
     dx = px - xa
     dy = py - ya
     xi = -(dx * st + dy * ct)
@@ -212,9 +216,10 @@ def shadow_field(x, y, heading, awa, twa, tws, mast_height, params: ShadowParams
 
 
 @njit(error_model="numpy")
-def _add(par, x, y, theta, h, length, side, a, b, speed, dtwd, fmax, src):
-    """Boat a's wake on boat b: multiply b's TWS by (1 - D f), head it by H f (to a's side); keep the strongest source."""
-    f = _coef(par, x[a], y[a], theta[a], h[a], length[a], x[b], y[b])
+def _add(par, x, y, st, ct, h, length, side, a, b, speed, dtwd, fmax, src):
+    """Boat a's wake on boat b: multiply b's TWS by (1 - D f), head it by H f (to a's side); keep the strongest
+    source. ``st``, ``ct``: sin and cos of each source's wind direction theta."""
+    f = _coef_sc(par, x[a], y[a], st[a], ct[a], h[a], length[a], x[b], y[b])
     if f > 0.0:
         speed[b] *= 1.0 - par[6] * f
         dtwd[b] -= side[a] * par[7] * f
@@ -227,8 +232,12 @@ def _add(par, x, y, theta, h, length, side, a, b, speed, dtwd, fmax, src):
 def _fleet_shadow(par, x, y, theta, side, tws, h, race, active, speed, dtwd, fmax, src, brute):
     n = x.size
     length = np.empty(n)
+    st = np.empty(n)
+    ct = np.empty(n)
     rmax = 0.0
     for a in range(n):
+        st[a] = math.sin(theta[a])
+        ct[a] = math.cos(theta[a])
         length[a] = _length(par, tws[a], h[a])
         w_end = par[4] * h[a] + par[5] * length[a]
         r = math.sqrt(length[a] ** 2 + (3.0 * w_end) ** 2)
@@ -246,7 +255,7 @@ def _fleet_shadow(par, x, y, theta, side, tws, h, race, active, speed, dtwd, fma
             for a in range(n):
                 if a == b or not active[a] or race[a] != race[b]:
                     continue
-                _add(par, x, y, theta, h, length, side, a, b, speed, dtwd, fmax, src)
+                _add(par, x, y, st, ct, h, length, side, a, b, speed, dtwd, fmax, src)
         return
     # cell grid: sources sorted by (race, cell x, cell y); each point visits its 3 x 3 neighbour cells
     cell = rmax
@@ -278,7 +287,7 @@ def _fleet_shadow(par, x, y, theta, side, tws, h, race, active, speed, dtwd, fma
         cs = np.sort(cand[:m])          # ascending source index: the same sums as the N x N loop
         for q in range(m):
             a = cs[q]
-            _add(par, x, y, theta, h, length, side, a, b, speed, dtwd, fmax, src)
+            _add(par, x, y, st, ct, h, length, side, a, b, speed, dtwd, fmax, src)
 
 
 def fleet_shadow(x, y, heading, awa, twa, tws, mast_height, params: ShadowParams = ShadowParams(), *, race=None,
