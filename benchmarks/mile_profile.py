@@ -1,0 +1,151 @@
+"""Where the time of issue 3's 1 NM leg goes: each piece of the compiled race loop timed alone.
+
+    .venv/bin/python benchmarks/mile_profile.py [--reps 3413] [--boats 1]
+
+Runs the leg of ``racelab bench`` (``mile_*``: Table 1 scaled to 1 NM upwind, solo IACC, full crew
+logic, no recording) once through :func:`racelab.sim.fleet.run_fleet`, keeps the arrays the compiled
+loop (:func:`racelab.sim.fleet_loop.run_segment`) stepped, then times each of its pieces ``reps``
+times inside a compiled loop (no Python call per repetition, so the figures add up to the loop's):
+
+* ``physics``: one RK4 step of the 4-DoF model (four force evaluations, ``physics.fast._rk4_s``);
+* ``crew``: helmsman + tailer + navigator (``crew.fleet_kernels.crew_step``);
+* ``apparent``: the apparent wind the crew sees (``sim.fleet_loop.apparent_only``);
+* ``wind``: the true wind at the boat (``wind.compiled.wind_at``);
+* ``legs``: the mark / finish test (``crew.fleet_kernels.legs_step``).
+
+Prints one JSON object: microseconds per boat-step of each piece, their sum, the whole loop's
+microseconds per step (the race itself) and the share of each piece. Measured, never asserted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import time
+import tomllib
+from importlib import resources
+
+import numpy as np
+
+
+def _leg():
+    from racelab.sim.scenario import scenario_from_dict
+
+    d = tomllib.loads((resources.files("racelab.sim") / "scenarios" / "table1.toml").read_text())
+    d["course"] = {"kind": "custom", "start": {"name": "M1", "x_m": 0.0, "y_m": 0.0},
+                   "marks": [{"name": "M2", "x_m": 0.0, "y_m": 1852.0}], "twd_deg": 0.0}
+    return scenario_from_dict(d)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--reps", type=int, default=3413, help="repetitions of each piece (default: the leg's steps)")
+    args = ap.parse_args(argv)
+
+    import numba
+
+    from racelab.crew import fleet_kernels as K
+    from racelab.sim import fleet as FM
+    from racelab.sim import fleet_loop as FL
+    from racelab.wind.compiled import wind_at
+
+    captured = {}
+    real = FL.run_segment
+
+    def spy(*a):
+        captured.setdefault("args", a)
+        return real(*a)
+
+    sc = _leg()
+    FM.run_fleet(sc, interactions=None)                      # compile / load the kernels
+    t0 = time.perf_counter()
+    r = FM.run_fleet(sc, interactions=None)
+    wall = time.perf_counter() - t0
+    steps = len(r.log.t) - 1
+    FL.run_segment = spy
+    try:
+        FM.run_fleet(sc, interactions=None)
+    finally:
+        FL.run_segment = real
+    (loop, max_steps, dt, cdt, k_ctl, parallel, models, mi, wp, wg, x, xn, ctl, tws, twd, tw_eff, td_eff, aws, awa,
+     crew, ev, auto, ia_on, shadow_on, sh_par, ia_par, race_of, bl, mast, ia_state, active, racing, race_steps,
+     last, lim_speed, logs, bad, done) = captured["args"]
+    # a representative mid-leg state: the race's state half way
+    x[:] = r.log.states[steps // 2]
+    for k, name in enumerate(("delta", "reef", "flat", "twist", "plan")):
+        ctl[k][:] = r.log.controls[name][steps // 2]
+    tws[:], twd[:] = r.log.tws[steps // 2], r.log.twd[steps // 2]
+    active[:] = True
+    code, part, vals = ia_state[2], ia_state[3], ia_state[4]
+    fs, is_ = crew[2], crew[3]
+
+    @numba.njit
+    def t_physics(n, models, mi, x, xn, ctl, tws, twd, active, dt):
+        cd, cr, cf, ct, cp = ctl
+        for _ in range(n):
+            FL._physics_serial(models, mi, x, xn, cd, cr, cf, ct, cp, tws, twd, active, dt)
+
+    @numba.njit
+    def t_apparent(n, models, mi, x, ctl, tws, twd, aws, awa):
+        cd, cr, cf, ct, cp = ctl
+        for _ in range(n):
+            FL._apparent(models, mi, x, cd, cr, cf, ct, cp, tws, twd, aws, awa)
+
+    @numba.njit
+    def t_wind(n, wp, x, dt):
+        base, travel, comp_off, comp, tab_x, tab_y, tab_y2 = wp
+        s = 0.0
+        for k in range(n):
+            a, b = wind_at(base, travel, comp_off, comp, tab_x, tab_y, tab_y2, 0, k * dt, x[0, 0], x[0, 1])
+            s += a + b
+        return s
+
+    @numba.njit
+    def t_crew(n, crew, ev, auto, active, x, tws, twd, aws, awa, ctl, cdt, code, part, vals):
+        (fp, ip, fs, is_, legs, tws_grid, beat_tab, vmg_tab, prof_s, prof_f, prof_n, tab_tws, tab_twa, tab_reef,
+         tab_flat, tab_plan) = crew
+        ev_n, ev_b, ev_c, ev_t, ev_v = ev
+        cd, cr, cf, ct, cp = ctl
+        for k in range(n):
+            for i in range(ev_n.size):
+                ev_n[i] = 0
+            K.crew_step(fp, ip, fs, is_, legs, tws_grid, beat_tab, vmg_tab, prof_s, prof_f, prof_n, tab_tws, tab_twa,
+                        tab_reef, tab_flat, tab_plan, auto, active, 300.0 + k * cdt, x, tws, twd, aws, awa, cd, cr, cf,
+                        ct, cp, cdt, code, part, vals, ev_n, ev_b, ev_c, ev_t, ev_v)
+
+    @numba.njit
+    def t_legs(n, crew, active, x, twd, done, dt):
+        fp, ip, fs, is_, legs = crew[0], crew[1], crew[2], crew[3], crew[4]
+        for k in range(n):
+            K.legs_step(fp, ip, fs, is_, legs, active, k * dt, x, x, twd, done)
+
+    out = {"boats": int(x.shape[0]), "steps": steps, "loop_us_per_step": round(1e6 * wall / steps, 2)}
+    crew16 = tuple(crew[:16])
+    pieces = {
+        "physics": lambda n: t_physics(n, models, mi, x, xn, ctl, tws, twd, active, dt),
+        "crew": lambda n: t_crew(n, crew16, ev, auto, active, x, tws, twd, aws, awa, ctl, cdt, code, part, vals),
+        "apparent": lambda n: t_apparent(n, models, mi, x, ctl, tws, twd, aws, awa),
+        "wind": lambda n: t_wind(n, wp, x, dt),
+        "legs": lambda n: t_legs(n, crew16, active, x, twd, done, dt),
+    }
+    fs0, is0 = fs.copy(), is_.copy()
+    for name, f in pieces.items():
+        f(2)
+        fs[:], is_[:] = fs0, is0
+        t0 = time.perf_counter()
+        f(args.reps)
+        out[f"{name}_us"] = round(1e6 * (time.perf_counter() - t0) / args.reps, 3)
+        fs[:], is_[:] = fs0, is0
+    total = sum(out[f"{k}_us"] for k in pieces)
+    out["pieces_sum_us"] = round(total, 3)
+    out["rest_us"] = round(out["loop_us_per_step"] - total, 3)    # logging, race bookkeeping, event exits
+    for k in pieces:
+        out[f"{k}_share"] = round(out[f"{k}_us"] / out["loop_us_per_step"], 3)
+    out["load_average"] = round(os.getloadavg()[0], 2)
+    print(json.dumps(out))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
