@@ -58,7 +58,7 @@ def test_default_is_compiled_and_reports_the_same_timing_fields():
 
 
 def test_a_70_boat_fleet_with_interactions():
-    """Over 64 boats the shadows use the cell grid; crossings, ducks, clean-air tacks all happen."""
+    """Threads (>= 64 boats), the shadows' cell grid; crossings, ducks, clean-air tacks all happen."""
     sc = fleet_scenario(70, spacing=60.0, t_max=240.0)
     a, b = _both(sc, interactions=InteractionParams())
     assert_same_race(a, b)

@@ -40,7 +40,7 @@ from racelab.physics import fast as F
 from racelab.physics.dynamics import CAPSIZE_HEEL
 from racelab.sim.interact import _detect
 from racelab.wind.compiled import wind_at
-from racelab.wind.shadow import _fleet_shadow
+from racelab.wind.shadow import GRID_MIN_BOATS, _fleet_shadow
 
 if HAVE_NUMBA:  # pragma: no cover - depends on the environment
     from numba import prange
@@ -183,7 +183,7 @@ def run_segment(loop, max_steps, dt, cdt, k_ctl, parallel,
                     theta[i] = x[i, 2] + a
                 # speed -> tw_eff, dtwd -> td_eff (as Interactions.shadow)
                 _fleet_shadow(sh_par, x[:, 0].copy(), x[:, 1].copy(), theta, side, tws, mast, race_of, active,
-                              tw_eff, td_eff, fmax, src, n < 64)
+                              tw_eff, td_eff, fmax, src, n < GRID_MIN_BOATS)
                 for i in range(n):
                     tw_eff[i] = tws[i] * tw_eff[i]
                     td_eff[i] = (twd[i] + td_eff[i]) % _TWO_PI

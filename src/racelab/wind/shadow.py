@@ -290,10 +290,15 @@ def _fleet_shadow(par, x, y, theta, side, tws, h, race, active, speed, dtwd, fma
             _add(par, x, y, st, ct, h, length, side, a, b, speed, dtwd, fmax, src)
 
 
+#: From this many yachts :func:`fleet_shadow` uses its cell grid (measured on 2 cores: 30 yachts 24 us with
+#: the grid against 39 us by all pairs, 100 yachts 71 against 370 us); the result is the same either way.
+GRID_MIN_BOATS = 16
+
+
 def fleet_shadow(x, y, heading, awa, twa, tws, mast_height, params: ShadowParams = ShadowParams(), *, race=None,
                  active=None, grid: bool | None = None):
     """:func:`shadow_field` compiled, for large fleets: O(N) with a cell grid (cells of the largest wake
-    radius, sources of the 3 x 3 neighbour cells only); ``grid=None`` uses it from 64 yachts.
+    radius, sources of the 3 x 3 neighbour cells only); ``grid=None`` uses it from :data:`GRID_MIN_BOATS`.
     Inactive yachts (``active`` False, e.g. finished) cast no shadow. Same outputs as :func:`shadow_field`;
     contributions are combined in ascending source order whatever the grid, so the result of a yacht
     depends only on the yachts of its own race."""
@@ -304,6 +309,6 @@ def fleet_shadow(x, y, heading, awa, twa, tws, mast_height, params: ShadowParams
     active = np.ones(n, np.bool_) if active is None else np.ascontiguousarray(active, dtype=np.bool_)
     out = (np.empty(n), np.empty(n), np.empty(n), np.empty(n, np.int64))
     side = np.where(twa >= 0.0, 1.0, -1.0)
-    brute = (n < 64) if grid is None else not grid
+    brute = (n < GRID_MIN_BOATS) if grid is None else not grid
     _fleet_shadow(params.as_array(), x, y, heading + awa, side, tws, h, race, active, *out, brute)
     return out
