@@ -149,7 +149,11 @@ def run_benchmarks(quick: bool = False, realtime: bool = False) -> dict:
     out.update({f"sweep.{k}": v for k, v in bench_sweep(quick, workers=(1,) if quick else (1, 2)).items()})
     if realtime:
         from racelab.helm.pacing import bench_realtime
-        out.update({f"realtime.{k}": v for k, v in bench_realtime(t_max=30.0 if quick else 60.0).items()
-                    if not isinstance(v, (list, tuple))})
+        import os as _os
+
+        _os.environ.setdefault("SDL_VIDEODRIVER", "dummy")      # the console drawn off-screen if no display
+        for tag, prio in (("realtime", "realtime"), ("realtime_normal_priority", "normal")):
+            r = bench_realtime(t_max=30.0 if quick else 60.0, console=True, priority=prio)
+            out.update({f"{tag}.{k}": v for k, v in r.items() if not isinstance(v, (list, tuple))})
     out["load_avg_1min_end"] = round(os.getloadavg()[0], 2)
     return out

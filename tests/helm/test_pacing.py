@@ -67,3 +67,29 @@ def test_the_wait_is_recorded_apart_from_the_lateness():
     c.now += 0.05
     p.wait(0.2)
     assert p.slept == [0.0, pytest.approx(0.15)] and p.lateness == [0.0, 0.0]
+
+
+def test_priority_is_granted_or_falls_back_and_is_restored():
+    import os
+
+    from racelab.helm.pacing import PRIORITIES, raise_priority, restore_priority
+
+    nice0 = os.getpriority(os.PRIO_PROCESS, 0)
+    for asked in PRIORITIES:
+        granted = raise_priority(asked)
+        try:
+            assert granted in PRIORITIES and PRIORITIES.index(granted) <= PRIORITIES.index(asked)
+            if granted == "high":
+                assert os.getpriority(os.PRIO_PROCESS, 0) <= -10
+            if granted == "realtime":
+                assert os.sched_getscheduler(0) == os.SCHED_RR
+        finally:
+            restore_priority(granted)
+        assert os.getpriority(os.PRIO_PROCESS, 0) == nice0 and os.sched_getscheduler(0) == os.SCHED_OTHER
+
+
+def test_unknown_priority_names_the_option():
+    from racelab.helm.pacing import raise_priority
+
+    with pytest.raises(ConfigError, match=r"--priority.*normal, high, realtime"):
+        raise_priority("urgent")

@@ -1,6 +1,6 @@
 """``racelab sail``: a person at the helm; and the ``--inputs`` replay helper for ``racelab race``.
 
-    racelab sail SCENARIO --helm BOAT [--speed X] [--camera-min-distance M] [--camera-max-distance M]
+    racelab sail SCENARIO --helm BOAT [--speed X] [--priority normal|high|realtime] [--camera-min-distance M] [--camera-max-distance M]
                  [--no-viewer | --viewer spawn|serve|URL] [--out DIR] [--seed N] [--no-record]
 
 Wire it in ``racelab.cli.build_parser``: ``from racelab.helm.cli import register; register(sub)``.
@@ -33,6 +33,9 @@ def register(subparsers) -> None:
     ps.add_argument("--engine", choices=("fleet", "reference"), default="fleet",
                     help="race engine: the compiled fleet engine with the scenario's interactions, or the "
                          "reference Python loop (no interactions) [fleet]")
+    ps.add_argument("--priority", choices=("normal", "high", "realtime"), default=None,
+                    help="how hard to ask the OS to wake the paced loop on time: 'high' = nice -10, 'realtime' = "
+                         "SCHED_RR (Linux); falls back where not permitted [realtime at up to 1x, else high]")
     ps.set_defaults(func=_cmd_sail)
 
 
@@ -43,7 +46,7 @@ def _cmd_sail(args) -> int:
 
     out = sail(args.scenario, args.helm, speed=args.speed, cam_min=args.camera_min_distance,
                cam_max=args.camera_max_distance, viewer=None if args.no_viewer else args.viewer, out=args.out,
-               seed=args.seed, record=not args.no_record, engine=args.engine)
+               seed=args.seed, record=not args.no_record, engine=args.engine, priority=args.priority)
     aborted = out["aborted"]
     if aborted and aborted.startswith("interrupted"):
         print(f"racelab: race stopped early: {aborted}", file=sys.stderr)

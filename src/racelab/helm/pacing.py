@@ -21,6 +21,63 @@ import numpy as np
 from racelab.errors import ConfigError
 
 SPEED_RANGE = (0.1, 100.0)
+PRIORITIES = ("normal", "high", "realtime")
+
+
+def auto_priority(speed: float) -> str:
+    """The default: 'realtime' when the race runs at up to 1x real time (the loop sleeps most of each
+    step, and on-time steps are what a real-time study needs), 'high' when faster (a practice run that
+    may keep a core busy should not preempt the rest of the machine)."""
+    return "realtime" if check_speed(speed) <= 1.0 else "high"
+
+
+def raise_priority(priority: str = "high") -> str:
+    """Ask the OS to wake the paced loop on time; returns what was granted ('normal', 'high', 'realtime').
+
+    On a busy machine the scheduler, not the race, makes steps late: at load 6-7 on 2 cores (other
+    jobs in other containers) the paced loop with the console and the live stream was late by more
+    than 20 ms on 2.7 % of its steps at normal priority, 2.0 % at nice -15, 0.7 % (max 29 ms) under
+    round-robin real-time scheduling (``racelab bench --realtime``). ``'high'``: nice -10 (helps against
+    load in the same session only); ``'realtime'``: ``SCHED_RR`` at the lowest real-time priority (it
+    preempts ordinary processes; the loop sleeps between steps, and Linux keeps 5 % of each second for
+    the rest). Each falls back to the next lower level where the OS refuses (no privilege, not Linux).
+    """
+    import os
+
+    if priority not in PRIORITIES:
+        raise ConfigError("--priority", f"{priority!r} is not one of {', '.join(PRIORITIES)}")
+    if priority != "normal" and hasattr(os, "getpriority"):
+        _SAVED.setdefault("nice", os.getpriority(os.PRIO_PROCESS, 0))
+    if priority == "realtime" and hasattr(os, "sched_setscheduler"):
+        try:
+            os.sched_setscheduler(0, os.SCHED_RR, os.sched_param(os.sched_get_priority_min(os.SCHED_RR)))
+            return "realtime"
+        except (PermissionError, OSError):
+            priority = "high"
+    if priority in ("high", "realtime"):
+        try:
+            if os.getpriority(os.PRIO_PROCESS, 0) > -10:
+                os.setpriority(os.PRIO_PROCESS, 0, -10)
+            return "high"
+        except (PermissionError, OSError, AttributeError):
+            pass
+    return "normal"
+
+
+_SAVED: dict = {}     # the process's nice value before raise_priority
+
+
+def restore_priority(granted: str) -> None:
+    """Undo :func:`raise_priority` for the rest of the process (normal scheduling, the nice value it had)."""
+    import os
+
+    try:
+        if granted == "realtime":
+            os.sched_setscheduler(0, os.SCHED_OTHER, os.sched_param(0))
+        if granted in ("high", "realtime") and "nice" in _SAVED:
+            os.setpriority(os.PRIO_PROCESS, 0, _SAVED.pop("nice"))
+    except (PermissionError, OSError, AttributeError):
+        pass
 
 
 def check_speed(speed: float) -> float:
@@ -96,7 +153,7 @@ def format_stats(s: dict) -> str:
 
 
 def bench_realtime(scenario="test_case_1", *, boat: str | None = "A", speed: float = 1.0, t_max: float = 60.0,
-                   stream: str | None = "memory", console: bool = False) -> dict:
+                   stream: str | None = "memory", console: bool = False, priority: str = "normal") -> dict:
     """Run ``t_max`` seconds of ``scenario`` paced at ``speed`` and return the jitter figures.
 
     ``stream``: None, ``'memory'`` (live Rerun logging to an in-memory sink: the logging cost
@@ -104,7 +161,8 @@ def bench_realtime(scenario="test_case_1", *, boat: str | None = "A", speed: flo
     console in a (dummy if no display) pygame window each step. ``boat`` gets a HumanNavigator
     (with its shadow) so that the person's navigator is measured too. ``cpu_s`` is this process's
     CPU time (all threads), ``load_avg_1min`` the machine's load at the end: lateness on a loaded
-    machine is the scheduler's, not the race's.
+    machine is the scheduler's, not the race's. ``priority``: :func:`raise_priority` for the run (restored
+    after it); ``priority_granted`` says what the OS allowed.
     """
     import dataclasses
 
@@ -137,9 +195,13 @@ def bench_realtime(scenario="test_case_1", *, boat: str | None = "A", speed: flo
         busy.append(time.perf_counter() - w0 - pacer.slept[-1])     # the hook's work, not its wait
         return out
 
-    w, cpu = time.perf_counter(), time.process_time()
-    run(sc, navigators=navs, on_step=on_step)
-    wall, cpu = time.perf_counter() - w, time.process_time() - cpu
+    granted = raise_priority(priority)
+    try:
+        w, cpu = time.perf_counter(), time.process_time()
+        run(sc, navigators=navs, on_step=on_step)
+        wall, cpu = time.perf_counter() - w, time.process_time() - cpu
+    finally:
+        restore_priority(granted)
     if live is not None:
         live.close()
     if view is not None:
@@ -149,6 +211,6 @@ def bench_realtime(scenario="test_case_1", *, boat: str | None = "A", speed: flo
 
     out.update({"streamed_rows": session.streamed, "scenario": sc.name, "sim_s": float(t_max), "wall_s": wall, "cpu_s": cpu,
                 "load_avg_1min": os.getloadavg()[0], "cores": os.cpu_count(), "stream": stream or "none",
-                "console": bool(console), "hook_mean_ms": 1e3 * float(np.mean(busy)) if busy else math.nan,
+                "console": bool(console), "priority_granted": granted, "hook_mean_ms": 1e3 * float(np.mean(busy)) if busy else math.nan,
                 "hook_max_ms": 1e3 * float(np.max(busy)) if busy else math.nan})
     return out

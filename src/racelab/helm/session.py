@@ -95,20 +95,23 @@ class HelmSession:
 
 def sail(scenario, boat: str, *, speed: float = 1.0, cam_min: float = 50.0, cam_max: float = 5000.0,
          viewer: str | None = "spawn", out="recordings", seed: int | None = None, record: bool = True,
-         size=(1200, 720), engine: str = "fleet") -> dict:
+         size=(1200, 720), engine: str = "fleet", priority: str | None = None) -> dict:
     """Sail ``boat`` of ``scenario`` (a name, a file or a Scenario) in the console; returns a summary dict.
 
     ``viewer``: None (no live stream) or a :class:`~racelab.record.live.LiveStream` mode
     (``'spawn'``, ``'serve'``, ``'memory'``, a URL). ``engine``: :func:`racelab.sim.run.run`'s (the
     fleet engine, with the scenario's interactions, by default); the input log records it, and
-    ``racelab race --inputs`` replays with it.
+    ``racelab race --inputs`` replays with it. ``priority``: how hard to ask the OS for an on-time
+    wake-up (:func:`racelab.helm.pacing.raise_priority`: 'normal', 'high', 'realtime'; None =
+    :func:`~racelab.helm.pacing.auto_priority` of the speed; restored after the race; the summary's
+    ``priority`` says what was granted).
     """
     import dataclasses
 
     from racelab.errors import ConfigError
     from racelab.helm.console import HelmConsole, check_camera_limits
     from racelab.helm.inputs import human_navigator, write_input_log
-    from racelab.helm.pacing import check_speed
+    from racelab.helm.pacing import PRIORITIES, auto_priority, check_speed, raise_priority, restore_priority
     from racelab.sim.run import ENGINES, run
     from racelab.sim.scenario import load_scenario
 
@@ -120,6 +123,9 @@ def sail(scenario, boat: str, *, speed: float = 1.0, cam_min: float = 50.0, cam_
             raise ConfigError("--seed", f"expected an integer >= 0, got {seed!r}")
         sc = dataclasses.replace(sc, seed=seed)
     speed = check_speed(speed)
+    priority = auto_priority(speed) if priority is None else priority
+    if priority not in PRIORITIES:
+        raise ConfigError("--priority", f"{priority!r} is not one of {', '.join(PRIORITIES)}")
     cam_min, cam_max = check_camera_limits(cam_min, cam_max)
     nav = human_navigator(sc, boat)
     names = [b.name for b in sc.boats]
@@ -150,12 +156,14 @@ def sail(scenario, boat: str, *, speed: float = 1.0, cam_min: float = 50.0, cam_
         raise
     session = HelmSession(nav, console=console, live=live, speed=speed, human_index=names.index(boat))
     w0 = time.perf_counter()
+    granted = raise_priority(priority)
     try:
         res = run(sc, engine=engine, navigators={boat: nav}, on_step=session)
         lg = res.log
         if len(lg.t):
             session.flush_stream(float(lg.t[-1]), len(lg.t) - 1, lg.states[-1], {k: v[-1] for k, v in lg.controls.items()})
     finally:
+        restore_priority(granted)
         console.close()
         if live is not None:
             live.close()
@@ -165,7 +173,7 @@ def sail(scenario, boat: str, *, speed: float = 1.0, cam_min: float = 50.0, cam_
     print(format_stats(stats))
     summary = {"scenario": sc.name, "seed": sc.seed, "boat": boat, "speed": speed, "camera_limits_m": [cam_min, cam_max],
                "wall_s": wall, "sim_s": float(res.log.t[-1]) if len(res.log.t) else 0.0, "jitter": stats,
-               "actions": len(nav.actions), "aborted": res.log.aborted, "folder": None}
+               "actions": len(nav.actions), "aborted": res.log.aborted, "folder": None, "priority": granted}
     if record:
         from racelab.record import write_race
         from racelab.record.rerun_rec import write_rrd
