@@ -104,7 +104,7 @@ def main(argv=None) -> int:
     @numba.njit
     def t_crew(n, crew, ev, auto, active, x, tws, twd, aws, awa, ctl, cdt, code, part, vals):
         (fp, ip, fs, is_, legs, tws_grid, beat_tab, vmg_tab, prof_s, prof_f, prof_n, tab_tws, tab_twa, tab_reef,
-         tab_flat, tab_plan) = crew
+         tab_flat, tab_plan, dual) = crew
         ev_n, ev_b, ev_c, ev_t, ev_v = ev
         cd, cr, cf, ct, cp = ctl
         for k in range(n):
@@ -112,7 +112,7 @@ def main(argv=None) -> int:
                 ev_n[i] = 0
             K.crew_step(fp, ip, fs, is_, legs, tws_grid, beat_tab, vmg_tab, prof_s, prof_f, prof_n, tab_tws, tab_twa,
                         tab_reef, tab_flat, tab_plan, auto, active, 300.0 + k * cdt, x, tws, twd, aws, awa, cd, cr, cf,
-                        ct, cp, cdt, code, part, vals, ev_n, ev_b, ev_c, ev_t, ev_v)
+                        ct, cp, cdt, code, part, vals, ev_n, ev_b, ev_c, ev_t, ev_v, dual)
 
     @numba.njit
     def t_legs(n, crew, active, x, twd, done, dt):
@@ -121,13 +121,13 @@ def main(argv=None) -> int:
             K.legs_step(fp, ip, fs, is_, legs, active, k * dt, x, x, twd, done)
 
     out = {"boats": int(x.shape[0]), "steps": steps, "loop_us_per_step": round(1e6 * wall / steps, 2)}
-    crew16 = tuple(crew[:16])
+    crew_t = tuple(crew)
     pieces = {
         "physics": lambda n: t_physics(n, models, mi, x, xn, ctl, tws, twd, active, dt),
-        "crew": lambda n: t_crew(n, crew16, ev, auto, active, x, tws, twd, aws, awa, ctl, cdt, code, part, vals),
+        "crew": lambda n: t_crew(n, crew_t, ev, auto, active, x, tws, twd, aws, awa, ctl, cdt, code, part, vals),
         "apparent": lambda n: t_apparent(n, models, mi, x, ctl, tws, twd, aws, awa),
         "wind": lambda n: t_wind(n, wp, x, dt),
-        "legs": lambda n: t_legs(n, crew16, active, x, twd, done, dt),
+        "legs": lambda n: t_legs(n, crew_t, active, x, twd, done, dt),
     }
     fs0, is0 = fs.copy(), is_.copy()
     for name, f in pieces.items():

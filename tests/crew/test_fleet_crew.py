@@ -99,3 +99,63 @@ def test_helm_kernel_steps_like_the_helmsman(style):
         assert K.helm_tacking(is_, 0) == ref.tacking
         rudder = r_ref
     assert not ref.tacking                          # the tack ended inside the sequence
+
+
+@pytest.mark.parametrize("style", ["pid", "prescribed"])
+def test_helm_kernel_gybes_like_the_helmsman(style):
+    """The gybe (Helmsman.gybe, the tack's machinery from |TWA| >= 90 deg): a synthetic downwind
+    sequence at awa_ref 140 deg with a gybe request at step 100: the same rudder, the same events
+    (gybe_start, gybe_switch_to_pid for prescribed gybes, gybe_end) and the same numbers, step by step;
+    before it, a gybe asked for upwind and a tack asked for downwind are rejected by both."""
+    p = HelmsmanParams(awa_ref=math.radians(140.0), tack_style=style, rudder_rate=math.radians(20.0))
+    ref = Helmsman(p, awa_ref=p.awa_ref)
+    fp, ip, fs, is_, ps, pf, pn = _helm_arrays(p, p.awa_ref)
+    ev = (np.zeros(1, np.int64), np.zeros(1, np.int64), np.zeros((1, 32), np.int64), np.zeros((1, 32)),
+          np.zeros((1, 32, K.NV)))
+    rng = np.random.default_rng(5)
+    rudder, heading = 0.0, -2.6                     # twa ~ +150 deg: starboard, running
+    seen = []
+
+    def same(evs, kernel_ok):
+        n = int(ev[0][0])
+        kinds = [EVENT_TABLE[int(c)][1] for c in ev[2][0, :n]]
+        assert kinds == [e.kind for e in evs]
+        for k, e in enumerate(evs):                 # the same value names and numbers
+            keys = [x for x in EVENT_TABLE[int(ev[2][0, k])][2] if x]
+            assert keys == list(e.values), e.kind
+            np.testing.assert_array_equal(ev[4][0, k, :len(keys)], np.array(list(e.values.values()), float))
+        assert kernel_ok == (not any(e.kind == "request_rejected" for e in evs))
+        seen.extend(kinds)
+
+    for k in range(500):
+        t = 0.2 * k
+        if k in (0, 1, 100):
+            ev[0][0] = 0
+            if k == 0:                              # no observation yet
+                same(ref.gybe(t), K.helm_gybe(fp, ip, fs, is_, 0, t, ev))
+            elif k == 1:                            # running: a tack is refused
+                same(ref.tack(t), K.helm_tack(fp, ip, fs, is_, 0, t, ev))
+            else:
+                same(ref.gybe(t), K.helm_gybe(fp, ip, fs, is_, 0, t, ev))
+        heading += 0.2 * (0.8 * rudder) + rng.normal(0, 0.002)
+        twd = 0.05 * math.sin(t / 20.0)
+        twa = math.remainder(twd - heading, 2 * math.pi)
+        awa = 0.9 * twa
+        obs = Observation(t=t, heading=heading, heel=0.05, u=5.0, v=-0.05, yaw_rate=0.8 * rudder, roll_rate=0.0,
+                          sog=5.0, tws=6.0, twd=twd, twa=twa, aws=3.0, awa=awa, rudder=rudder)
+        r_ref, e_ref = ref.step(obs, 0.2)
+        ev[0][0] = 0
+        r_k = K.helm_step(fp, ip, fs, is_, ps, pf, pn, 0, t, heading, 5.0, -0.05, 0.8 * rudder, 6.0, twd, twa, awa,
+                          rudder, 0.2, ev)
+        assert r_k == r_ref, k
+        same(e_ref, True)
+        assert K.helm_tacking(is_, 0) == ref.tacking
+        rudder = r_ref
+    assert seen.count("request_rejected") == 2 and "gybe_start" in seen and "gybe_end" in seen
+    assert ("gybe_switch_to_pid" in seen) == (style == "prescribed") and "tack_start" not in seen
+    assert not ref.tacking and ref.awa_ref == -p.awa_ref     # gybed onto port, and the gybe ended
+    # asked for upwind, a gybe is refused (the kernel's record names the TWA)
+    ev[0][0] = 0
+    fs[0, K.FS_L_TWA] = 0.6
+    assert not K.helm_gybe(fp, ip, fs, is_, 0, 200.0, ev)
+    assert EVENT_TABLE[int(ev[2][0, 0])][3](ev[4][0, 0], None, 0) == "gybe: TWA 34.4 deg is upwind: tack instead"

@@ -20,8 +20,8 @@ from hypothesis import strategies as st
 
 from racelab.course import Leg, Line, Mark, bearing_to, distance_to_layline
 from racelab.crew.base import Event, Observation, event
-from racelab.crew.navigator import (FAVOURED_LAYLINES, RULE_BOUND, RULE_HEADER, RULE_LAYLINE, STATES, NavContext,
-                                    Navigator, NavigatorParams)
+from racelab.crew.navigator import (FAVOURED_LAYLINES, RULE_BOUND, RULE_DIRECT, RULE_HEADER, RULE_LAYLINE,
+                                    RULE_OVERSTOOD, STATES, NavContext, Navigator, NavigatorParams)
 from racelab.errors import ConfigError
 from racelab.units import wrap_pi
 
@@ -139,6 +139,7 @@ BAD_PARAMS = [
     ("direct_distance", -1.0), ("fetch_bear_away_angle", 0.0), ("mark_clearance", -1.0),
     ("direct_exit_tolerance", 1.0), ("direct_heading_tolerance", 0.0), ("shift_reference", "mean"),
     ("settle_time", -1.0), ("shift_filter_time", -1.0), ("header_threshold", "5"),
+    ("overstand_margin", -1.0), ("return_distance", 0.0), ("return_distance", -50.0),
 ]
 
 
@@ -609,6 +610,188 @@ def test_off_wind_leg_goes_direct_and_beating_leg_restores_awa():
     ev = run(nav, helm, [(100.0, dict(twa_deg=-150.0, x=-3.0, y=1.0, leg=leg_up))])
     assert nav.state == "beat" and nav_events(ev, "direct_off")
     assert helm.requests("set_awa_ref")[-1][1] == pytest.approx(-22.0 * DEG)
+
+# --------------------------------------------------------------------------------------------------
+# rule 7: overstood and passed marks
+# --------------------------------------------------------------------------------------------------
+
+#: (name, params, distance beyond the port layline [m], u [m/s], rule of the tack expected (None: no tack))
+#: u = 2 m/s is 51 % of the target VMG: rule 4 holds a plain layline tack back
+OVERSTOOD_CASES = [
+    ("1 m beyond, recovering: the layline tack waits (rule 4)", {}, 1.0, 2.0, None),
+    ("10.5 m beyond, recovering: overstood, tacks (rule 7)", {}, 10.5, 2.0, RULE_OVERSTOOD),
+    ("10.5 m beyond, recovered: a plain layline tack (rule 3)", {}, 10.5, 4.0, RULE_LAYLINE),
+    ("overstand_margin None: waits however far", dict(overstand_margin=None), 300.0, 2.0, None),
+    ("the margin counts beyond layline_margin: 10.5 < 5 + 10 waits", dict(layline_margin=5.0), 10.5, 2.0, None),
+    ("... 15.5 >= 5 + 10 tacks", dict(layline_margin=5.0), 15.5, 2.0, RULE_OVERSTOOD),
+    ("margin 0: no waiting beyond the layline", dict(overstand_margin=0.0), 1.0, 2.0, RULE_OVERSTOOD),
+]
+
+
+@pytest.mark.parametrize("name, kw, d, u, rule", OVERSTOOD_CASES, ids=[c[0] for c in OVERSTOOD_CASES])
+def test_overstood_layline_tack_does_not_wait_for_the_vmg(name, kw, d, u, rule):
+    x, y = layline_point("port", 1000.0, d)
+    nav, helm = Navigator(NavigatorParams(**kw)), FakeHelm()
+    ev = run(nav, helm, [(0.0, dict(x=x, y=y, u=u))])
+    assert tack_calls(helm) == int(rule is not None)
+    if rule is None:
+        sup = nav_events(ev, "suppressed")
+        assert len(sup) == 1 and sup[0].values["rule"] == RULE_LAYLINE and "recovering: VMG 51 %" in sup[0].detail
+        return
+    e = nav_events(ev, "tack")[0]
+    assert e.values["rule"] == rule and e.values["distance_to_layline"] == pytest.approx(d, abs=1e-6)
+    if rule == RULE_OVERSTOOD:
+        need = kw.get("layline_margin", 0.0) + kw.get("overstand_margin", 10.0)
+        assert e.detail == (f"tack: overstood the port layline of W by {d:.1f} m >= {need:.1f} m, although "
+                            f"recovering: VMG 51 % < 90 %")
+        assert e.values["vmg_fraction"] == pytest.approx(2.0 * math.cos(BETA) / TARGET_VMG)
+        assert e.values["overstand_margin"] == kw.get("overstand_margin", 10.0) and e.values["layline"] == -1.0
+
+
+def test_overstood_tack_still_waits_for_the_tack_interval():
+    x, y = layline_point("port", 1000.0, 30.0)
+    nav, helm = Navigator(), FakeHelm()
+    nav.note_tack_end(0.0)                                  # a tack ended at 0 s; slow boat
+    ev = run(nav, helm, [(t, dict(x=x, y=y, u=2.0)) for t in (5.0, 6.0, 20.0)])
+    assert tack_calls(helm) == 1 and nav_events(ev, "tack")[0].t == 20.0
+    assert nav_events(ev, "tack")[0].values["rule"] == RULE_OVERSTOOD
+    sup = nav_events(ev, "suppressed")
+    assert len(sup) == 1 and "only 5.0 s since the last tack < 20 s" in sup[0].detail
+
+
+def _wrong_side_steps(m=1.0):
+    """W (port rounding) passed on the wrong side: the boat is 30 m to the left of it and 10 m beyond
+    its gate line on starboard; it tacks, runs for the return point R = (50, 1950) (50 m behind the
+    gate line, 50 m to the right of W), and once 30 m behind the gate line takes the mark again.
+    ``m = -1``: the mirror image (x -> -x, starboard rounding)."""
+    return [(0.0, dict(twa_deg=m * 40.0, x=m * -30.0, y=2010.0)),
+            *[(t, dict(twa_deg=0.0, x=m * -28.0, y=2009.0, tacking=True)) for t in (1.0, 2.0, 3.0)],
+            (4.0, dict(twa_deg=m * -40.0, x=m * -25.0, y=2008.0, tacking=False)),
+            (5.0, dict(heading_deg=m * 127.0, x=m * 20.0, y=1970.0))]
+
+
+def _wrong_side(m=1.0):
+    mark = Mark(name="W", x=0.0, y=2000.0, rounding="port" if m > 0 else "starboard")
+    leg = Leg(index=0, x0=0.0, y0=0.0, target=mark)
+    nav, helm = Navigator(), FakeHelm(awa_ref=m * 22.0 * DEG)
+    out, states = [], []
+    for t, kw in _wrong_side_steps(m):
+        kw = dict(kw)
+        if "tacking" in kw:
+            helm.tacking = kw.pop("tacking")
+        out.append(nav.step(ctx(t, leg=leg, **kw), helm))
+        states.append((nav.state, nav.returning))
+    return out, states, helm
+
+
+def test_mark_passed_on_the_wrong_side_is_sailed_back_round():
+    steps, states, helm = _wrong_side()
+    # t = 0: the latch, then rule 7's tack (the return point lies abaft the beam across the wind)
+    assert [e.kind for e in nav_events(steps[0])] == ["return", "recovered", "tack"]
+    ret, tack = nav_events(steps[0], "return")[0], nav_events(steps[0], "tack")[0]
+    assert ret.detail == ("return: W passed on the wrong side (30 m off it), 10.0 m beyond its gate line: back round "
+                          "it via a point 50 m behind it and 50 m to its right")
+    assert ret.values["beyond_gate"] == pytest.approx(10.0) and ret.values["gate_offset"] == pytest.approx(-30.0)
+    assert (ret.values["return_x"], ret.values["return_y"]) == pytest.approx((50.0, 1950.0))
+    assert ret.values["rule"] == RULE_OVERSTOOD and states[0] == ("tacking", True)
+    need = float(wrap_pi(0.0 - bearing_to(-30.0, 2010.0, 50.0, 1950.0)))         # -126.9 deg
+    assert tack.values["rule"] == RULE_OVERSTOOD and tack.values["returning"] == 1.0
+    assert tack.values["twa_needed"] == pytest.approx(need, abs=1e-12)
+    assert tack.detail == ("tack: the return point of W lies abaft the beam across the wind (TWA -127 deg needed, "
+                           "100 m away): tack to head for it")
+    # t = 1..4: the tack; then on port: straight for R in heading mode (no mark clearance: R is no mark)
+    assert all(not nav_events(e) for e in steps[1:4])
+    d = nav_events(steps[4], "direct")
+    assert len(d) == 1 and d[0].values["rule"] == RULE_DIRECT and states[4] == ("direct", True)
+    assert helm.requests("set_heading")[0][1] == pytest.approx(bearing_to(-25.0, 2008.0, 50.0, 1950.0), abs=1e-12)
+    # t = 5: 30 m behind the gate line (>= 25 m): the return is over; the mark is now well above the
+    # run to R: back to AWA mode on port, to beat up through the gate on its right
+    assert [e.kind for e in nav_events(steps[5])] == ["return_end", "direct_off"]
+    end = nav_events(steps[5], "return_end")[0]
+    assert end.values["beyond_gate"] == pytest.approx(-30.0) and states[5] == ("beat", False)
+    assert end.detail == "return over: 30.0 m behind the gate line of W, rounding it again"
+    assert helm.requests("set_awa_ref")[-1][1] == pytest.approx(-22.0 * DEG)
+    assert tack_calls(helm) == 1
+
+
+def test_wrong_side_return_mirror_symmetry():
+    """The same return with the course reflected about the wind axis and the rounding swapped."""
+    a, _, ha = _wrong_side(1.0)
+    b, _, hb = _wrong_side(-1.0)
+    odd = _ODD | {"return_x"}
+    for ea, eb in zip(a, b):
+        assert [(e.who, e.kind) for e in ea] == [(e.who, e.kind) for e in eb]
+        for x, y in zip(ea, eb):
+            assert set(x.values) == set(y.values)
+            for k, v in x.values.items():
+                w = -y.values[k] if k in odd else y.values[k]
+                assert w == pytest.approx(v, abs=1e-9, nan_ok=True), (x.kind, k)
+    assert [c[0] for c in ha.calls] == [c[0] for c in hb.calls]
+
+
+def test_mark_passed_beyond_the_gate_radius_on_the_right_side_is_sailed_back_to():
+    """Overstood so far that the boat passed W 300 m out, on the correct side but beyond the rounding
+    gate's radius: the leg did not advance, so it comes back (R lies abaft the beam on starboard:
+    straight for it)."""
+    nav, helm = Navigator(), FakeHelm()
+    ev = run(nav, helm, [(0.0, dict(twa_deg=40.0, x=300.0, y=2005.0))])
+    ret = nav_events(ev, "return")
+    assert len(ret) == 1 and "passed 300 m out on the rounding side, beyond the gate" in ret[0].detail
+    assert nav.state == "direct" and tack_calls(helm) == 0
+    assert helm.requests("set_heading")[0][1] == pytest.approx(bearing_to(300.0, 2005.0, 50.0, 1950.0), abs=1e-12)
+
+
+def test_no_return_without_return_distance_or_for_a_finish_line():
+    # return_distance None: the old navigator: nothing acts on a mark lying abaft the beam across the wind
+    nav, helm = Navigator(NavigatorParams(return_distance=None)), FakeHelm()
+    ev = run(nav, helm, [(t, dict(twa_deg=40.0, x=-30.0, y=2010.0)) for t in (0.0, 1.0)])
+    assert not nav_events(ev, "return") and helm.calls == [] and not nav.returning
+    # a finish line has no gate to be passed on the wrong side
+    line = Leg(index=0, x0=0.0, y0=0.0, target=Line(name="F", x1=-100.0, y1=2000.0, x2=100.0, y2=2000.0))
+    nav, helm = Navigator(), FakeHelm()
+    ev = run(nav, helm, [(0.0, dict(twa_deg=40.0, x=-300.0, y=2010.0, leg=line))])
+    assert not nav_events(ev, "return") and not nav.returning
+
+
+def test_new_leg_clears_the_return_latch():
+    nav, helm = Navigator(), FakeHelm()
+    run(nav, helm, [(0.0, dict(twa_deg=40.0, x=-30.0, y=2010.0))])
+    assert nav.returning
+    leg2 = Leg(index=1, x0=0.0, y0=2000.0, target=Mark(name="W2", x=0.0, y=4000.0))
+    nav.new_leg(leg2, 1.0)
+    assert not nav.returning
+
+
+#: the wind from 030 (the leg to W, bearing 0, is still a beat); the boat 100 m east of W, 10 m below
+#: its gate line: W bears -84 deg and needs TWA +114 deg, abaft the beam on the starboard side
+_ABAFT = dict(twd_deg=30.0, x=100.0, y=1990.0)
+
+
+@pytest.mark.parametrize("kw, rule", [({}, RULE_DIRECT), (dict(fetch_bear_away_angle=None), RULE_OVERSTOOD),
+                                      (dict(fetch_bear_away_angle=None, return_distance=None), None)])
+def test_mark_abaft_the_beam_on_this_side_is_sailed_for(kw, rule):
+    nav, helm = Navigator(NavigatorParams(mark_clearance=0.0, **kw)), FakeHelm()
+    ev = run(nav, helm, [(0.0, dict(twa_deg=40.0, **_ABAFT))])
+    d = nav_events(ev, "direct")
+    assert len(d) == int(rule is not None) and tack_calls(helm) == 0 and not nav.returning
+    if rule is not None:
+        assert d[0].values["rule"] == rule and nav.state == "direct"
+        assert helm.requests("set_heading")[0][1] == pytest.approx(bearing_to(100.0, 1990.0, 0.0, 2000.0), abs=1e-12)
+    if rule == RULE_OVERSTOOD:
+        assert d[0].detail.startswith("direct: the target lies abaft the beam (TWA 114 deg needed)")
+
+
+def test_mark_abaft_the_beam_across_the_wind_tacks_after_the_interval():
+    nav, helm = Navigator(), FakeHelm(awa_ref=-22.0 * DEG)
+    nav.note_tack_end(0.0)
+    ev = run(nav, helm, [(t, dict(twa_deg=-40.0, u=2.0, **_ABAFT)) for t in (5.0, 6.0, 20.0)])
+    sup = nav_events(ev, "suppressed")
+    assert len(sup) == 1 and sup[0].values["rule"] == RULE_OVERSTOOD
+    assert sup[0].detail.startswith("W lies abaft the beam across the wind (TWA 111 deg needed, 100 m away)")
+    assert sup[0].detail.endswith("but only 5.0 s since the last tack < 20 s")
+    tacks = nav_events(ev, "tack")
+    assert tack_calls(helm) == 1 and tacks[0].t == 20.0 and tacks[0].values["rule"] == RULE_OVERSTOOD
+    assert tacks[0].values["returning"] == 0.0         # not past the gate line: no return latch
 
 
 # --------------------------------------------------------------------------------------------------

@@ -182,3 +182,102 @@ def test_multi_leg_course_matches_the_reference_within_tolerance():
         assert math.isfinite(er) and abs(ef - er) <= 0.005 * er
     marks = [(e[0], e[1], e[5]["leg"]) for e in ref.events if e[3] == "mark"]
     assert marks and marks == [(e[0], e[1], e[5]["leg"]) for e in flt.events if e[3] == "mark"]
+
+
+def _sweep_race(study: str, run: int):
+    from racelab.sweep.spec import load_sweep, plan
+    sw = load_sweep(study)
+    return sw.scenario(plan(sw)[run])
+
+
+@pytest.mark.parametrize("study, run", [
+    # TWS 9, r 0.95 / f 1.0: rule 4 held the port-layline tack back; the boat overstood the layline,
+    # then (tacking 20 m from M2) shot through the gate line on the wrong side (DNF without rule 7)
+    ("table1_trim", 472),
+    # TWS 3, r 0.7 / f 0.95: a header tack 63 m from M2 left it abaft the beam across the wind behind
+    # the tack interval, and the boat passed the gate line on the wrong side (DNF without rule 7)
+    ("table1_trim", 53),
+    # rmp_crews run 1, crew B (10 deg headers): passed M2 on the wrong side in a tack (DNF without rule 7)
+    ("rmp_crews", 1),
+])
+def test_sweep_races_that_did_not_finish_finish_like_the_reference(study, run):
+    """The sweep points that did not finish before rule 7 (navigator.RULE_OVERSTOOD; measured on the
+    session-2 physics, where each of them needs rule 7): every boat finishes, and the compiled port
+    is still the reference bit for bit."""
+    sc = _sweep_race(study, run)
+    ref, flt = run_race(sc), run_fleet(sc, interactions=None)
+    assert all(b["status"] == "finished" for b in ref.boats)
+    _assert_same_race(ref, flt)
+
+
+def _assert_same_race(ref, flt):
+    np.testing.assert_array_equal(ref.log.states, flt.log.states)
+    assert [e[:4] for e in ref.events] == [(e[0], e[1], e[2], e[3]) for e in flt.events]
+    for a, b in zip(ref.events, flt.events):
+        assert a[5].keys() == b[5].keys(), a
+        np.testing.assert_array_equal(np.array(list(a[5].values()), float), np.array(list(b[5].values()), float))
+
+
+def _rule7_kinds(result):
+    return {e[3] + (f":{int(e[5]['rule'])}" if e[3] in ("tack", "suppressed", "direct") else "")
+            for e in result.events if e[2] == "navigator"}
+
+
+@pytest.mark.parametrize("start, kinds", [
+    # on starboard 24 m beyond M2's gate line, 60 m to its wrong (west) side: the return latch, the
+    # rule-7 tack for the return point abaft the beam across the wind (the first step's request is
+    # rejected: the helm has no observation yet; retried 20 s later), the run to it, then the beat
+    # back up through the gate
+    (dict(x=-60.0, y=950.0, initial=(math.radians(-40.0), 4.0, 0.0, 0.0)),
+     {"return", "tack:7", "direct:6", "return_end"}),
+    # on starboard 19 m beyond the port layline of M2, slow (1 m/s: rule 4 recovering): the overstood
+    # layline tack (7a) does not wait for the VMG
+    (dict(x=-130.0, y=800.0, initial=(math.radians(-40.0), 1.0, 0.0, 0.0)), {"tack:7"}),
+])
+def test_rule_7_from_a_constructed_start_matches_the_reference(start, kinds):
+    """The Table 1 leg from a start that needs rule 7 whatever the physics, ending only through M2's
+    rounding gate (end 'finish'): both engines alike."""
+    sc = load_scenario("table1")
+    sc = dataclasses.replace(sc, boats=(dataclasses.replace(sc.boats[0], **start),), t_max=600.0, name="rule7",
+                             end="finish")
+    ref, flt = run_race(sc), run_fleet(sc, interactions=None)
+    assert ref.boats[0]["status"] == "finished"
+    _assert_same_race(ref, flt)
+    assert kinds <= _rule7_kinds(ref), kinds - _rule7_kinds(ref)
+
+
+def test_rule_7_off_is_the_old_navigator_in_both_engines(monkeypatch):
+    """``overstand_margin = return_distance = None`` (NaN columns in the kernels): from the wrong side
+    of M2 no rule-7 decision is made, in both engines alike."""
+    import racelab.sim.fleet as fleet_mod
+    from racelab.crew.navigator import Navigator, NavigatorParams
+
+    sc = load_scenario("table1")
+    start = dict(x=-60.0, y=950.0, initial=(math.radians(-40.0), 4.0, 0.0, 0.0))
+    sc = dataclasses.replace(sc, boats=(dataclasses.replace(sc.boats[0], **start),), t_max=300.0, name="rule7-off",
+                             end="finish")
+
+    def off(h):
+        return NavigatorParams(header_threshold=h, overstand_margin=None, return_distance=None)
+
+    monkeypatch.setattr(fleet_mod, "_nav_params", off)
+    ref = run_race(sc, navigators={b.name: Navigator(off(b.crew.header_threshold)) for b in sc.boats})
+    flt = run_fleet(sc, interactions=None)
+    _assert_same_race(ref, flt)
+    assert not [e for e in ref.events if e[3] in ("return", "return_end") or e[5].get("rule") == 7.0]
+
+
+@pytest.mark.slow
+def test_multi_leg_course_with_returns_is_the_reference_bit_for_bit():
+    """The windward-leeward race of the tolerance test above, now bit for bit: the navigator takes its
+    bearings from libm's atan2, as the kernels do (NumPy's arctan2 differs in the last bit for some
+    arguments). (On the session-2 physics two boats pass W on the wrong side on the second beat and
+    come back round it: rule 7.)"""
+    from racelab.course import windward_leeward_course
+
+    sc = dataclasses.replace(load_scenario("test_case_1"), course=windward_leeward_course(1500.0, bound=500.0),
+                             t_max=2600.0, name="windward-leeward")
+    ref, flt = run_race(sc), run_fleet(sc, interactions=None)
+    np.testing.assert_array_equal(ref.log.states, flt.log.states)
+    assert [e[:4] for e in ref.events] == [(e[0], e[1], e[2], e[3]) for e in flt.events]
+    assert all(b["status"] == "finished" for b in ref.boats)

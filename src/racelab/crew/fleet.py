@@ -1,7 +1,7 @@
 r"""The automatic crew of a whole fleet, compiled: N helmsmen, tailers and navigators in one call.
 
 :class:`FleetCrew` holds, for N boats, the parameters and the state of the three crew members of
-:class:`racelab.sim.race.RaceCrew` (helmsman PID and tack state machine, VPP / fixed / heel-PID
+:class:`racelab.sim.race.RaceCrew` (helmsman PID and tack state machine, VPP / fixed / heel-PID / dual
 tailer, the navigator's six strategy rules and its leg progress) as a few per-boat arrays, and
 steps them all with one numba kernel (:mod:`racelab.crew.fleet_kernels`). The Python crews stay the
 reference: the kernels are the same equations, gains, thresholds and rules in the same order (see
@@ -30,12 +30,12 @@ from racelab.course import Course, Leg, Line, Mark
 from racelab.crew import fleet_kernels as K
 from racelab.crew.helmsman import PROFILES, HelmsmanParams
 from racelab.crew.navigator import NavigatorParams
-from racelab.crew.tailer import HeelPidParams, TrimTable, VppTailerParams
+from racelab.crew.tailer import DualTailerParams, HeelPidParams, TrimTable, VppTailerParams
 from racelab.errors import ConfigError
 
 __all__ = ["FleetBoat", "FleetCrew", "EVENT_TABLE", "TAILERS"]
 
-TAILERS = ("vpp", "fixed", "heel_pid")
+TAILERS = ("vpp", "fixed", "heel_pid", "dual")
 _PROFILE_NAMES = tuple(PROFILES)
 _DEG = math.pi / 180.0
 
@@ -51,9 +51,10 @@ class FleetBoat:
     helm: HelmsmanParams
     nav: NavigatorParams
     awa_ref: float                     #: signed starting AWA setpoint (its sign is the starting tack) [rad]
-    tailer: str                        #: 'vpp', 'fixed' or 'heel_pid'
+    tailer: str                        #: 'vpp', 'fixed', 'heel_pid' or 'dual'
     table: TrimTable                   #: the VPP trim table (the plan of a fixed tailer comes from it too)
     heel: HeelPidParams | None = None  #: heel-PID settings (tailer 'heel_pid')
+    dual: DualTailerParams | None = None  #: the dual tailer's sails and plan (tailer 'dual')
     fixed: tuple[float, float, float] = (1.0, 1.0, 0.0)   #: (reef, flat, twist) of a fixed tailer
     vpp: VppTailerParams = field(default_factory=VppTailerParams)
     tws_grid: np.ndarray               #: TWS grid of the VPP targets [m/s]
@@ -97,6 +98,55 @@ def _legs_rows(course: Course, nav: NavigatorParams, end_abeam: bool) -> np.ndar
     return rows
 
 
+def _pack_dual(boats, ip: np.ndarray) -> tuple:
+    """The dual tailers' sails as the padded arrays of :func:`racelab.crew.fleet_kernels.dual_trim`; sets
+    ``ip``'s DUAL_N (sails) and DUAL_PLAN columns. Surfaces are stored once per distinct object."""
+    n = len(boats)
+    per_boat = []
+    for i, b in enumerate(boats):
+        d = b.dual
+        if b.tailer != "dual":
+            if d is not None:
+                raise ConfigError("crew.dual", f"is only used with tailer 'dual' (boat {i}: tailer {b.tailer!r})")
+            per_boat.append(())
+            continue
+        if not isinstance(d, DualTailerParams):
+            raise ConfigError("crew.dual", f"tailer 'dual' needs DualTailerParams (boat {i}: {type(d).__name__})")
+        if len(d.sails) > K.DUAL_MAX_SAILS:
+            raise ConfigError("crew.dual.sails", f"{len(d.sails)} sails: the compiled dual tailer trims at most "
+                                                 f"{K.DUAL_MAX_SAILS}")
+        ip[i, K.IP_DUAL_N] = len(d.sails)
+        ip[i, K.IP_DUAL_PLAN] = d.plan
+        per_boat.append(d.sails)
+    n_sails = max(1, max(len(s) for s in per_boat))
+    sid = np.zeros((n, n_sails, 3), np.int64)
+    area = np.zeros((n, n_sails))
+    surfaces: list = []
+    index: dict[int, int] = {}
+    for i, sails in enumerate(per_boat):
+        for k, s in enumerate(sails):
+            area[i, k] = float(s.area)
+            for m, surf in enumerate((s.reef, s.flat, s.twist_paper)):
+                if id(surf) not in index:
+                    index[id(surf)] = len(surfaces)
+                    surfaces.append(surf)
+                sid[i, k, m] = index[id(surf)]
+    grids = [(np.asarray(s.awa, float), np.asarray(s.aws, float), np.asarray(s.values, float)) for s in surfaces]
+    grids = grids or [(np.zeros(1), np.zeros(1), np.ones((1, 1)))]
+    nx = max(g[0].size for g in grids)
+    ny = max(g[1].size for g in grids)
+    s_n = np.zeros((len(grids), 2), np.int64)
+    s_gx = np.zeros((len(grids), nx))
+    s_gy = np.zeros((len(grids), ny))
+    s_v = np.zeros((len(grids), nx, ny))
+    for k, (gx, gy, v) in enumerate(grids):
+        s_n[k] = gx.size, gy.size
+        s_gx[k, :gx.size] = gx
+        s_gy[k, :gy.size] = gy
+        s_v[k, :gx.size, :gy.size] = v
+    return sid, area, s_n, s_gx, s_gy, s_v
+
+
 class FleetCrew:
     """The automatic crews of N boats as arrays (see the module docstring).
 
@@ -130,7 +180,7 @@ class FleetCrew:
         for i, b in enumerate(boats):
             h, nv = b.helm, b.nav
             if b.tailer not in TAILERS:
-                raise ConfigError("crew.tailer", f"{b.tailer!r} is not one of 'vpp', 'heel_pid', 'fixed'")
+                raise ConfigError("crew.tailer", f"{b.tailer!r} is not one of 'vpp', 'heel_pid', 'fixed', 'dual'")
             if not np.array_equal(np.asarray(b.tws_grid, float), grid):
                 raise ConfigError("tws_grid", "every boat of a fleet crew needs the same VPP target grid")
             f = fp[i]
@@ -153,6 +203,8 @@ class FleetCrew:
             f[K.FP_DIRECT_COMMIT], f[K.FP_DIRECT_HEADING_TOL] = nv.direct_commit_distance, nv.direct_heading_tolerance
             f[K.FP_SETTLE_TIME], f[K.FP_SHIFT_FILTER] = nv.settle_time, nv.shift_filter_time
             f[K.FP_BOAT_LENGTH] = b.boat_length
+            f[K.FP_OVERSTAND] = np.nan if nv.overstand_margin is None else nv.overstand_margin
+            f[K.FP_RETURN_DIST] = np.nan if nv.return_distance is None else nv.return_distance
             f[K.FP_PLAN_HOLD] = b.vpp.plan_hold
             f[K.FP_FIX_REEF], f[K.FP_FIX_FLAT], f[K.FP_FIX_TWIST] = b.fixed
             f[K.FP_TABLE_TWIST] = b.table.twist
@@ -170,7 +222,7 @@ class FleetCrew:
             g = ip[i]
             g[K.IP_TACK_STYLE] = 0 if h.tack_style == "pid" else 1
             g[K.IP_PROFILE] = _PROFILE_NAMES.index(h.profile)
-            g[K.IP_TAILER] = {"vpp": K.T_VPP, "fixed": K.T_FIXED, "heel_pid": K.T_HEEL}[b.tailer]
+            g[K.IP_TAILER] = {"vpp": K.T_VPP, "fixed": K.T_FIXED, "heel_pid": K.T_HEEL, "dual": K.T_DUAL}[b.tailer]
             g[K.IP_HP_PLAN] = hp.plan
             g[K.IP_MAX_LIFT] = 1 if nv.shift_reference == "max_lift" else 0
             if id(b.table) not in tid:
@@ -202,6 +254,7 @@ class FleetCrew:
             si[K.IS_N_RECOVERING] = 1
             si[K.IS_N_FIRST] = 1
             si[K.IS_D_PARTNER] = -1
+            si[K.IS_N_RETURN] = 0
         self.fp, self.ip, self.fs, self.is_ = fp, ip, fs, is_
         self.legs = np.ascontiguousarray(np.concatenate(legs_rows))
         self.tws_grid = np.ascontiguousarray(grid)
@@ -224,6 +277,7 @@ class FleetCrew:
         self.tab_flat = np.ascontiguousarray(np.stack([t.flat for t in tables]))
         self.tab_plan = np.ascontiguousarray(np.stack([np.asarray(t.plan, np.int64) for t in tables]))
         self.plan_names = [tables[k].plan_names for k in ip[:, K.IP_TABLE]]
+        self.dual = _pack_dual(boats, ip)
         cap = 32     # event slots per boat and control step (a step makes at most ~12)
         self._ev = (np.zeros(n, np.int64), np.zeros(1, np.int64), np.zeros((n, cap), np.int64), np.zeros((n, cap)),
                     np.zeros((n, cap, K.NV)))
@@ -269,7 +323,7 @@ class FleetCrew:
                self.prof_s, self.prof_f, self.prof_n, self.tab_tws, self.tab_twa, self.tab_reef,
                self.tab_flat, self.tab_plan, auto, active, float(t), x, tws, twd, aws, awa, ctl["delta"],
                ctl["reef"], ctl["flat"], ctl["twist"], ctl["plan"], float(dt), self.ia_code, self.ia_part,
-               self.ia_v, *ev)
+               self.ia_v, *ev, self.dual)
         if int(ev[0].max(initial=0)) > ev[2].shape[1]:   # cannot happen: <= ~12 events per boat-step
             raise RuntimeError(f"fleet crew event slots overflow ({int(ev[0].max())} > {ev[2].shape[1]})")
         return self.events()
@@ -411,7 +465,9 @@ EVENT_TABLE: dict[int, tuple] = {
                   lambda v, c, i: ("direct: " + ("off-wind leg, the target can be fetched" if v[6] == 0 else
                                                  f"within {v[8]:.0f} m and bearing away {_deg(v[4]):.1f} deg fetches it"
                                                  if v[6] == 1 else
-                                                 f"fetching by bearing away {_deg(v[4]):.1f} deg >= {_deg(v[9]):.1f} deg")
+                                                 f"fetching by bearing away {_deg(v[4]):.1f} deg >= {_deg(v[9]):.1f} deg"
+                                                 if v[6] == 2 else
+                                                 f"the target lies abaft the beam (TWA {_deg(v[2]):.0f} deg needed)")
                                    + f"; {v[0]:.0f} m ({v[0] / v[7]:.1f} lengths) from {_leg_target(c, i)}, heading "
                                      f"{_deg(v[1]) % 360:.1f} deg")),
     K.EV_DIRECT_OFF: ("navigator", "direct_off", ("twa_needed", "twa_close", "awa_ref", "dist_to_mark", "rule"),
@@ -442,10 +498,62 @@ EVENT_TABLE: dict[int, tuple] = {
     K.EV_IA_SUPP: ("navigator", "suppressed", ("other", "gate", "", "", "reason"),
                    lambda v, c, i: (f"tack blocked: it would cross or close on boat {int(v[0])}" if v[4] == 4.0 else
                                     f"clear_air_tack from boat {int(v[0])}'s shadow but {_gate_text(v, int(v[1]))}")),
+    # the helm's gybe (Helmsman.gybe): the tack's records with kind 'gybe'
+    K.EV_GYBE_START: ("helmsman", "gybe_start", ("awa_ref_old", "awa_ref", "heading", "heading_target", "turn", "twa",
+                                                 "twa_target", "twd", "u", "prescribed"),
+                      lambda v, c, i: (f"gybe ({'prescribed delta, ' + _PROFILE_NAMES[int(v[10])] if v[9] else 'PID-assisted'}): "
+                                       f"awa_ref {_deg(v[0]):.1f} -> {_deg(v[1]):.1f} deg, target heading "
+                                       f"{_deg(v[3]) % 360:.1f} deg")),
+    K.EV_REJ_GYBE_MODE: ("helmsman", "request_rejected", (),
+                         lambda v, c, i: f"gybe: only from AWA mode (mode is {_MODES[int(v[0])]!r})"),
+    K.EV_REJ_GYBE_NOOBS: ("helmsman", "request_rejected", (), lambda v, c, i: "gybe: no observation yet"),
+    K.EV_REJ_GYBE_UPWIND: ("helmsman", "request_rejected", (),
+                           lambda v, c, i: f"gybe: TWA {_deg(v[0]):.1f} deg is upwind: tack instead"),
+    K.EV_GYBE_SWITCH: ("helmsman", "gybe_switch_to_pid", ("heading", "heading_target", "to_go", "progress", "rudder",
+                                                          "awa", "u", "elapsed", "timeout"),
+                       lambda v, c, i: (f"prescribed delta -> AWA PID ({'timeout' if v[8] else f'within {_deg(v[9]):.0f} deg of target'}), "
+                                        f"{_deg(abs(v[2])):.1f} deg to go")),
+    K.EV_GYBE_END: ("helmsman", "gybe_end", ("duration", "heading", "heading_change", "awa", "awa_ref", "yaw_rate",
+                                             "u_start", "u", "u_min", "timeout"),
+                    lambda v, c, i: (f"gybe done in {v[0]:.1f} s{' (timeout)' if v[9] else ''}, heading change "
+                                     f"{_deg(v[2]):.1f} deg")),
+    # rule 7 (navigator.RULE_OVERSTOOD): overstood / passed-mark recovery
+    K.EV_RETURN: ("navigator", "return", ("dist_to_mark", "beyond_gate", "gate_offset", "return_x", "return_y",
+                                          "return_distance", "rule"),
+                  lambda v, c, i: (f"return: {_leg_target(c, i)} "
+                                   + (f"passed on the wrong side ({-v[2]:.0f} m off it)" if v[2] < 0.0 else
+                                      f"passed {v[2]:.0f} m out on the rounding side, beyond the gate")
+                                   + f", {v[1]:.1f} m beyond its gate line: back round it via a point {v[5]:.0f} m "
+                                     f"behind it and {v[5]:.0f} m to its {'right' if v[7] > 0.0 else 'left'}")),
+    K.EV_RETURN_END: ("navigator", "return_end", ("dist_to_mark", "beyond_gate", "rule"),
+                      lambda v, c, i: (f"return over: {-v[1]:.1f} m behind the gate line of {_leg_target(c, i)}, "
+                                       f"rounding it again")),
+    K.EV_TACK_OVERSTOOD: ("navigator", "tack", ("tack", "twd", "vmg", "vmg_target", "dist_to_mark",
+                                                "distance_to_layline", "layline_margin", "layline", "overstand_margin",
+                                                "vmg_fraction"),
+                          lambda v, c, i: (f"tack: overstood the {_TACK[int(v[7])]} layline of {_leg_target(c, i)} by "
+                                           f"{v[5]:.1f} m >= {v[6] + v[8]:.1f} m, although recovering: VMG "
+                                           f"{100 * v[9]:.0f} % < {100 * c.fp[i, K.FP_RECOVERY_FRACTION]:.0f} %")),
+    K.EV_TACK_ABAFT: ("navigator", "tack", ("tack", "twd", "vmg", "vmg_target", "dist_to_mark", "twa_needed",
+                                            "returning"),
+                      lambda v, c, i: (f"tack: {'the return point of ' if v[6] else ''}{_leg_target(c, i)} lies abaft "
+                                       f"the beam across the wind (TWA {_deg(v[5]):.0f} deg needed, {v[4]:.0f} m "
+                                       f"away): tack to head for it")),
+    K.EV_SUPP_ABAFT: ("navigator", "suppressed", ("rule", "twa_needed", "returning", "", "", ""),
+                      lambda v, c, i: (f"{'the return point of ' if v[2] else ''}{_leg_target(c, i)} lies abaft the "
+                                       f"beam across the wind (TWA {_deg(v[1]):.0f} deg needed, {v[5]:.0f} m away): "
+                                       f"tack to head for it but the helm rejected the last request")),
+    K.EV_SUPP_ABAFT + 1: ("navigator", "suppressed", ("rule", "twa_needed", "returning", "since_tack",
+                                                      "min_tack_interval", ""),
+                          lambda v, c, i: (f"{'the return point of ' if v[2] else ''}{_leg_target(c, i)} lies abaft "
+                                           f"the beam across the wind (TWA {_deg(v[1]):.0f} deg needed, {v[5]:.0f} m "
+                                           f"away): tack to head for it but only {v[3]:.1f} s since the last tack < "
+                                           f"{v[4]:.0f} s")),
 }
 #: constant values of an event kind (the rule number of a navigator tack)
 _CONST = {K.EV_TACK_BOUND: {"rule": float(K.R_BOUND)}, K.EV_TACK_LAYLINE: {"rule": float(K.R_LAYLINE)},
-          K.EV_TACK_HEADER: {"rule": float(K.R_HEADER)}}
+          K.EV_TACK_HEADER: {"rule": float(K.R_HEADER)}, K.EV_TACK_OVERSTOOD: {"rule": float(K.R_OVERSTOOD)},
+          K.EV_TACK_ABAFT: {"rule": float(K.R_OVERSTOOD)}}
 _SUPP_RULE = (("lateral_offset", "bound", "", ""), ("distance_to_layline", "layline_margin", "layline", ""),
               ("header", "header_threshold", "twd_ref", "twd_filtered"))
 _SUPP_GATE = (("", "", "", "", ""), ("since_tack", "min_tack_interval", "", "", ""),

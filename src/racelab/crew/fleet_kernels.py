@@ -24,6 +24,7 @@ import math
 import numpy as np
 
 from racelab._jit import HAVE_NUMBA, njit
+from racelab.crew.tailer import TWIST_MAX as _TWIST_MAX
 
 if HAVE_NUMBA:  # pragma: no cover - depends on the environment
     from numba import prange
@@ -48,13 +49,14 @@ MARK_APPROACH DIRECT_DISTANCE FETCH_BEAR_AWAY MARK_CLEARANCE DIRECT_EXIT_TOL DIR
 DIRECT_HEADING_TOL SETTLE_TIME SHIFT_FILTER BOAT_LENGTH
 PLAN_HOLD FIX_REEF FIX_FLAT FIX_TWIST TABLE_TWIST
 HP_PHI_REF HP_KP HP_KI HP_KD HP_FLAT_MIN HP_REEF_MIN HP_TRIM_RATE HP_TWIST
-IA_SKILL IA_TACK_DIST IA_DUCK_CLEAR IA_CLEAR_AIR_DEFICIT IA_CLEAR_AIR_TIME IA_COVER_RANGE""".split()
+IA_SKILL IA_TACK_DIST IA_DUCK_CLEAR IA_CLEAR_AIR_DEFICIT IA_CLEAR_AIR_TIME IA_COVER_RANGE
+OVERSTAND RETURN_DIST""".split()
 for _k, _n in enumerate(_names_fp):
     globals()["FP_" + _n] = _k
 NFP = len(_names_fp)
 
 # ---- parameter columns (int) -------------------------------------------------------------------
-_names_ip = "TACK_STYLE PROFILE TAILER HP_PLAN MAX_LIFT TABLE N_LEGS LEG_OFF IA_ON".split()
+_names_ip = "TACK_STYLE PROFILE TAILER HP_PLAN MAX_LIFT TABLE N_LEGS LEG_OFF IA_ON DUAL_N DUAL_PLAN".split()
 for _k, _n in enumerate(_names_ip):
     globals()["IP_" + _n] = _k
 NIP = len(_names_ip)
@@ -75,7 +77,8 @@ NFS = len(_names_fs)
 # ---- state columns (int) -----------------------------------------------------------------------
 _names_is = """MODE HAS_PREV HAS_LAST M_KIND PLAN HP_PHASE HP_HAS_PREV
 N_STATE N_SIDE N_RECOVERING N_TACKS N_COLLECT N_C_N N_HAS_FILT N_ACTIVE N_NOW N_FIRST N_EXPECTED
-LEG PENDING D_PARTNER IA_ACTIVE IA_NOW""".split()
+LEG PENDING D_PARTNER IA_ACTIVE IA_NOW
+N_RETURN""".split()
 for _k, _n in enumerate(_names_is):
     globals()["IS_" + _n] = _k
 NIS = len(_names_is)
@@ -86,8 +89,11 @@ M_AWA, M_HEADING, M_TACK_PID, M_TACK_PRESC = 0, 1, 2, 3
 N_BEAT, N_TACKING, N_DIRECT, N_DUCK = 0, 1, 2, 3
 # tailers
 T_VPP, T_FIXED, T_HEEL = 0, 1, 2
+T_DUAL = 3             # tailer.DualTailer (paper section 6.2c)
 # rules (navigator.RULE_*)
 R_BOUND, R_HEADER, R_LAYLINE, R_RECOVERY, R_APPROACH, R_DIRECT = 1, 2, 3, 4, 5, 6
+R_OVERSTOOD = 7       # navigator.RULE_OVERSTOOD (racelab's rule 7: overstood / passed-mark recovery)
+_RULE7_MAX_TWA = 85.0 * (math.pi / 180.0)   # navigator.RULE7_MAX_TWA
 # leg table columns
 _names_leg = "X0 Y0 X1 Y1 BEARING LENGTH BOUND IS_LINE LX1 LY1 LX2 LY2 SIG FAVOURED INDEX LAST_ABEAM".split()
 for _k, _n in enumerate(_names_leg):
@@ -135,6 +141,19 @@ EV_XHOLD = 73
 EV_CLEAR_AIR_TACK = 74
 EV_COVER_TACK = 75
 EV_IA_SUPP = 76
+# rule 7 (navigator.RULE_OVERSTOOD)
+EV_RETURN = 90
+EV_RETURN_END = 91
+EV_TACK_OVERSTOOD = 92
+EV_TACK_ABAFT = 93
+EV_SUPP_ABAFT = 94    # + gate (retry 0, interval 1)
+# the helm's gybe (Helmsman.gybe): the tack's machinery with kind 'gybe'
+EV_GYBE_START = 100
+EV_REJ_GYBE_MODE = 101
+EV_REJ_GYBE_NOOBS = 102
+EV_REJ_GYBE_UPWIND = 103
+EV_GYBE_SWITCH = 104
+EV_GYBE_END = 105
 NV = 16               #: values per event record
 
 # episode bits of the navigator's "once" status events (navigator._once keys)
@@ -144,6 +163,7 @@ B_LAYLINE_M = 1 << 2
 B_BOUND = 1 << 3
 B_SUPP0 = 4           # bits 4..12: suppressed (rule, gate)
 B_HOLD0 = 13          # bits 13..15: hold (fetching, approach, bound)
+B_SUPP_ABAFT0 = 16    # bits 16..17: suppressed rule-7 tack towards a target abaft the beam (gate)
 # interaction episode bits (a separate mask)
 BI_XHOLD = 1 << 0
 BI_SUPP = 1 << 1
@@ -307,6 +327,33 @@ def helm_tack(fp, ip, fs, is_, i, t, E):
     if twa * fs[i, FS_AWA_REF] < 0.0:
         emit(ev_n, ev_b, ev_c, ev_t, ev_v, i, EV_REJ_TACK_SIDE, t, (twa,))
         return False
+    helm_manoeuvre_start(fp, ip, fs, is_, i, t, E, 0)
+    return True
+
+
+@_kernel()
+def helm_gybe(fp, ip, fs, is_, i, t, E):
+    """Helmsman.gybe(t) on the last observation (|TWA| >= 90 deg); returns True when accepted."""
+    ev_n, ev_b, ev_c, ev_t, ev_v = E
+    if is_[i, IS_MODE] != M_AWA:
+        emit(ev_n, ev_b, ev_c, ev_t, ev_v, i, EV_REJ_GYBE_MODE, t, (float(is_[i, IS_MODE]),))
+        return False
+    if is_[i, IS_HAS_LAST] == 0:
+        emit(ev_n, ev_b, ev_c, ev_t, ev_v, i, EV_REJ_GYBE_NOOBS, t, (0.0,))
+        return False
+    twa = fs[i, FS_L_TWA]
+    if abs(twa) < _PI / 2:
+        emit(ev_n, ev_b, ev_c, ev_t, ev_v, i, EV_REJ_GYBE_UPWIND, t, (twa,))
+        return False
+    helm_manoeuvre_start(fp, ip, fs, is_, i, t, E, 1)
+    return True
+
+
+@_kernel()
+def helm_manoeuvre_start(fp, ip, fs, is_, i, t, E, kind):
+    """Helmsman._manoeuvre after its checks: ``kind`` 0 tack, 1 gybe (``IS_M_KIND``)."""
+    ev_n, ev_b, ev_c, ev_t, ev_v = E
+    twa = fs[i, FS_L_TWA]
     old = fs[i, FS_AWA_REF]
     new = -old
     twa_t = target_twa(new, fs[i, FS_L_TWS], fs[i, FS_L_U], -fs[i, FS_L_V])
@@ -323,17 +370,16 @@ def helm_tack(fp, ip, fs, is_, i, t, E):
     fs[i, FS_M_AOLD] = old
     fs[i, FS_M_ANEW] = new
     fs[i, FS_M_U0] = fs[i, FS_L_U]
-    is_[i, IS_M_KIND] = 0
+    is_[i, IS_M_KIND] = kind
     fs[i, FS_UMIN] = fs[i, FS_L_U]
     fs[i, FS_AWA_REF] = new
     fs[i, FS_INTEG] = -fs[i, FS_INTEG]
     presc = ip[i, IP_TACK_STYLE] == 1
     is_[i, IS_MODE] = M_TACK_PRESC if presc else M_TACK_PID
     fs[i, FS_PROG] = 0.0 if presc else _NAN
-    emit(ev_n, ev_b, ev_c, ev_t, ev_v, i, EV_TACK_START, t,
+    emit(ev_n, ev_b, ev_c, ev_t, ev_v, i, EV_GYBE_START if kind == 1 else EV_TACK_START, t,
          (old, new, head, psi_t, turn, twa, twa_t, fs[i, FS_L_TWD], fs[i, FS_L_U], 1.0 if presc else 0.0,
           float(ip[i, IP_PROFILE])))
-    return True
 
 
 @_kernel()
@@ -396,7 +442,7 @@ def helm_step(fp, ip, fs, is_, prof_s, prof_f, prof_n, i, t, heading, u, v, yaw_
         timeout = t - fs[i, FS_M_T0] > fp[i, FP_TACK_TIMEOUT]
         if abs(to_go) <= fp[i, FP_SWITCH_TOL] or fs[i, FS_PROG] >= 1.0 or timeout:
             is_[i, IS_MODE] = M_TACK_PID
-            emit(ev_n, ev_b, ev_c, ev_t, ev_v, i, EV_SWITCH, t,
+            emit(ev_n, ev_b, ev_c, ev_t, ev_v, i, EV_GYBE_SWITCH if is_[i, IS_M_KIND] == 1 else EV_SWITCH, t,
                  (heading, fs[i, FS_M_HT], to_go, fs[i, FS_PROG], rudder_obs, awa, u, t - fs[i, FS_M_T0],
                   1.0 if timeout else 0.0, fp[i, FP_SWITCH_TOL]))
     elif mode == M_TACK_PID:
@@ -404,7 +450,7 @@ def helm_step(fp, ip, fs, is_, prof_s, prof_f, prof_n, i, t, heading, u, v, yaw_
         timeout = t - fs[i, FS_M_T0] > fp[i, FP_TACK_TIMEOUT]
         if (abs(err) < fp[i, FP_TACK_END_AWA] and abs(yaw_rate) < fp[i, FP_TACK_END_YAW]) or timeout:
             is_[i, IS_MODE] = M_AWA
-            emit(ev_n, ev_b, ev_c, ev_t, ev_v, i, EV_TACK_END, t,
+            emit(ev_n, ev_b, ev_c, ev_t, ev_v, i, EV_GYBE_END if is_[i, IS_M_KIND] == 1 else EV_TACK_END, t,
                  (t - fs[i, FS_M_T0], heading, wrap(heading - fs[i, FS_M_H0]), awa, fs[i, FS_AWA_REF], yaw_rate,
                   fs[i, FS_M_U0], u, fs[i, FS_UMIN], 1.0 if timeout else 0.0))
             fs[i, FS_PROG] = _NAN
@@ -465,11 +511,82 @@ def helm_step(fp, ip, fs, is_, prof_s, prof_f, prof_n, i, t, heading, u, v, yaw_
 # tailers (crew/tailer.py; FixedTailer of sim/race.py)
 # ==================================================================================================
 
+# ---- dual tailer (tailer.DualTailer): per-sail response surfaces combined by area ----------------
+#: Most sails a compiled dual tailer trims: numpy sums up to 7 terms in order (``np.sum`` of the
+#: Python tailer's :func:`~racelab.crew.tailer.combine_trims`), from 8 on pairwise in blocks of 8.
+DUAL_MAX_SAILS = 7
+
+
 @_kernel()
-def tailer_step(fp, ip, fs, is_, tab_tws, tab_twa, tab_reef, tab_flat, tab_plan, i, t, heel, tws, twa, dt, E):
+def _interp_index_n(g, n, x):
+    """tailer._interp_index on the first n points of a padded grid row."""
+    if n == 1:
+        return 0, 0.0
+    x = min(max(x, g[0]), g[n - 1])
+    lo, hi = 0, n
+    while lo < hi:              # bisect_right(g[:n], x)
+        mid = (lo + hi) // 2
+        if x < g[mid]:
+            hi = mid
+        else:
+            lo = mid + 1
+    i = min(max(lo - 1, 0), n - 2)
+    return i, (x - g[i]) / (g[i + 1] - g[i])
+
+
+@_kernel()
+def _surface_at(s_n, s_gx, s_gy, s_v, k, x, y):
+    """TrimSurface.__call__ of packed surface k (tailer._bilinear, the same operations)."""
+    nx = s_n[k, 0]
+    ny = s_n[k, 1]
+    i, wx = _interp_index_n(s_gx[k], nx, x)
+    j, wy = _interp_index_n(s_gy[k], ny, y)
+    i1 = min(i + 1, nx - 1)
+    j1 = min(j + 1, ny - 1)
+    v = s_v[k]
+    return ((1 - wx) * ((1 - wy) * v[i, j] + wy * v[i, j1])
+            + wx * ((1 - wy) * v[i1, j] + wy * v[i1, j1]))
+
+
+@_kernel()
+def dual_trim(ip, i, awa, aws, dual):
+    """DualTailer.trim of boat i -> (reef, flat, twist) in racelab's convention.
+
+    ``dual`` = (sid (N, S, 3) surface index of each sail's reef, flat, twist_paper; area (N, S) [m2];
+    s_n (M, 2) grid sizes; s_gx (M, nx) |AWA| grids [rad]; s_gy (M, ny) AWS grids [m/s]; s_v (M, nx, ny)
+    values), padded; boat i has ``ip[i, IP_DUAL_N]`` sails. paper_twist_to_racelab and combine_trims in
+    numpy's order of operations (sums from 0.0, term by term)."""
+    sid, area, s_n, s_gx, s_gy, s_v = dual
+    n = ip[i, IP_DUAL_N]
+    a = abs(awa)
+    total = 0.0
+    for k in range(n):
+        total += area[i, k]
+    r2_sum = 0.0
+    rf_sum = 0.0
+    t_sum = 0.0
+    for k in range(n):
+        w = area[i, k] / total
+        r = _surface_at(s_n, s_gx, s_gy, s_v, sid[i, k, 0], a, aws)
+        f = _surface_at(s_n, s_gx, s_gy, s_v, sid[i, k, 1], a, aws)
+        tp = _surface_at(s_n, s_gx, s_gy, s_v, sid[i, k, 2], a, aws)
+        tw = min(max(1.0 - tp, 0.0), _TWIST_MAX)      # paper_twist_to_racelab
+        r2 = r * r
+        r2_sum += w * r2
+        rf_sum += w * r2 * f
+        t_sum += w * tw
+    return math.sqrt(r2_sum), rf_sum / r2_sum, t_sum
+
+
+@_kernel()
+def tailer_step(fp, ip, fs, is_, tab_tws, tab_twa, tab_reef, tab_flat, tab_plan, i, t, heel, tws, twa, dt, E,
+                aws, awa, dual):
     """-> (reef, flat, twist, plan)."""
     ev_n, ev_b, ev_c, ev_t, ev_v = E
     kind = ip[i, IP_TAILER]
+    if kind == T_DUAL:
+        r, f, tw = dual_trim(ip, i, awa, aws, dual)
+        return r, f, tw, ip[i, IP_DUAL_PLAN]
     if kind == T_HEEL:
         h = abs(heel)
         err = h - fp[i, FP_HP_PHI_REF]
@@ -561,6 +678,44 @@ def nav_new_leg(fs, is_, i):
     is_[i, IS_N_NOW] = 0
     fs[i, FS_N_TWA_CLOSE] = _NAN
     fs[i, FS_N_HEAD_SENT] = _NAN
+    is_[i, IS_N_RETURN] = 0
+
+
+@_kernel()
+def nav_return_point(fp, lg, i):
+    """navigator._return_point: return_distance behind the mark's gate line and to its rounding side."""
+    c = fp[i, FP_RETURN_DIST]
+    b = lg[L_BEARING]
+    cb, sb = math.cos(b), math.sin(b)
+    sig = lg[L_SIG]
+    return lg[L_X1] + c * (sig * cb - sb), lg[L_Y1] - c * (sig * sb + cb)
+
+
+@_kernel()
+def nav_return_latch(fp, is_, lg, i, t, x, y, E):
+    """navigator._return_latch: set when the boat is on or beyond its mark's gate line, clear once it is
+    half return_distance back behind it."""
+    ev_n, ev_b, ev_c, ev_t, ev_v = E
+    c = fp[i, FP_RETURN_DIST]
+    if c != c or lg[L_IS_LINE] != 0.0:
+        return
+    b = lg[L_BEARING]
+    cb, sb = math.cos(b), math.sin(b)
+    dx, dy = x - lg[L_X1], y - lg[L_Y1]
+    f = dx * sb + dy * cb
+    if is_[i, IS_N_RETURN] == 0:
+        if f < 0.0:
+            return
+        sig = lg[L_SIG]
+        g = dx * (sig * cb) + dy * (-sig * sb)
+        is_[i, IS_N_RETURN] = 1
+        rx, ry = nav_return_point(fp, lg, i)
+        emit(ev_n, ev_b, ev_c, ev_t, ev_v, i, EV_RETURN, t,
+             (math.hypot(lg[L_X1] - x, lg[L_Y1] - y), f, g, rx, ry, c, float(R_OVERSTOOD), sig))
+    elif f <= -0.5 * c:
+        is_[i, IS_N_RETURN] = 0
+        emit(ev_n, ev_b, ev_c, ev_t, ev_v, i, EV_RETURN_END, t,
+             (math.hypot(lg[L_X1] - x, lg[L_Y1] - y), f, float(R_OVERSTOOD)))
 
 
 @_kernel()
@@ -669,10 +824,14 @@ def nav_step(fp, ip, fs, is_, legs, tws_grid, beat_tab, vmg_tab, i, t, x, y, hea
         fs[i, FS_N_T_RECOV] = t
         nav_start_reference(fs, is_, i, t, 1 if twa >= 0.0 else -1)
 
-    # geometry (navigator._geometry)
+    # geometry (navigator._geometry), after rule 7b's return latch (navigator._return_latch)
     lg = legs[ip[i, IP_LEG_OFF] + min(is_[i, IS_LEG], ip[i, IP_N_LEGS] - 1)]
+    nav_return_latch(fp, is_, lg, i, t, x, y, E)
+    returning = is_[i, IS_N_RETURN] == 1
     s = 1 if twa >= 0.0 else -1
     tx, ty = lg[L_X1], lg[L_Y1]
+    if returning:
+        tx, ty = nav_return_point(fp, lg, i)
     if ip[i, IP_IA_ON] == 1 and lg[L_IS_LINE] == 1.0:
         # fleet: a finish line is sailed to its nearest point (10 % of its length in from the ends), so
         # that a fleet spreads along the line instead of converging on its centre
@@ -686,7 +845,7 @@ def nav_step(fp, ip, fs, is_, legs, tws_grid, beat_tab, vmg_tab, i, t, x, y, hea
     b = wrap(math.atan2(ddx, ddy))
     ax, ay = tx, ty
     is_mark = lg[L_IS_LINE] == 0.0
-    if is_mark and fp[i, FP_MARK_CLEARANCE] > 0.0:
+    if is_mark and fp[i, FP_MARK_CLEARANCE] > 0.0 and not returning:
         sig = lg[L_SIG]
         ax = tx + sig * fp[i, FP_MARK_CLEARANCE] * math.cos(b)
         ay = ty - sig * fp[i, FP_MARK_CLEARANCE] * math.sin(b)
@@ -752,7 +911,7 @@ def nav_step(fp, ip, fs, is_, legs, tws_grid, beat_tab, vmg_tab, i, t, x, y, hea
     # 1. direct-mode upkeep
     if st == N_DIRECT:
         close = fs[i, FS_N_TWA_CLOSE] if fs[i, FS_N_TWA_CLOSE] == fs[i, FS_N_TWA_CLOSE] else beta
-        need = s * twa_needed if upwind else abs(twa_needed)
+        need = s * twa_needed if upwind and not returning else abs(twa_needed)
         lost = need < close - fp[i, FP_DIRECT_EXIT_TOL] and dist > fp[i, FP_DIRECT_COMMIT]
         if lost:
             if t < fs[i, FS_N_RETRY]:
@@ -797,11 +956,15 @@ def nav_step(fp, ip, fs, is_, legs, tws_grid, beat_tab, vmg_tab, i, t, x, y, hea
                 elif fp[i, FP_FETCH_BEAR_AWAY] == fp[i, FP_FETCH_BEAR_AWAY] and bear >= fp[i, FP_FETCH_BEAR_AWAY]:
                     go = True
                     why = 2.0
+                elif fp[i, FP_RETURN_DIST] == fp[i, FP_RETURN_DIST] and abs(twa_needed) >= _PI / 2:
+                    go = True          # rule 7b: the target abaft the beam on this side
+                    why = 3.0
                 twa_close = abs(twa)
         if go:
             fs[i, FS_N_AWA_MAG] = _awa_magnitude(fs, i)
             emit(ev_n, ev_b, ev_c, ev_t, ev_v, i, EV_DIRECT, t,
-                 (dist, aim, twa_needed, twa, abs(twa_needed) - abs(twa), float(R_DIRECT), why, bl,
+                 (dist, aim, twa_needed, twa, abs(twa_needed) - abs(twa),
+                  float(R_OVERSTOOD) if why == 3.0 else float(R_DIRECT), why, bl,
                   fp[i, FP_DIRECT_DISTANCE], fp[i, FP_FETCH_BEAR_AWAY]))
             if not helm_set_heading(fs, is_, i, aim, t, E):
                 fs[i, FS_N_RETRY] = t + max(fp[i, FP_MIN_TACK_INTERVAL], 1.0)
@@ -819,7 +982,7 @@ def nav_step(fp, ip, fs, is_, legs, tws_grid, beat_tab, vmg_tab, i, t, x, y, hea
 
     # rule 5 status, layline status
     fav = int(lg[L_FAVOURED]) if upwind else 0
-    approach = upwind and dist <= fp[i, FP_MARK_APPROACH]
+    approach = upwind and not returning and dist <= fp[i, FP_MARK_APPROACH]
     if approach:
         if fav != 0:
             hf = twd - fav * beta
@@ -828,7 +991,7 @@ def nav_step(fp, ip, fs, is_, legs, tws_grid, beat_tab, vmg_tab, i, t, x, y, hea
             d_f = _NAN
         nav_once(is_, B_APPROACH, E, i, EV_APPROACH, t, (dist, float(fav), d_f, float(R_APPROACH), bl))
     fetching = d_own >= 0.0 and abs(twa_needed) < _PI / 2
-    if fetching and upwind:
+    if fetching and upwind and not returning:
         nav_once(is_, B_LAYLINE_P if s == 1 else B_LAYLINE_M, E, i, EV_LAYLINE, t,
                  (d_own, dist, float(s), float(R_LAYLINE)))
 
@@ -849,14 +1012,37 @@ def nav_step(fp, ip, fs, is_, legs, tws_grid, beat_tab, vmg_tab, i, t, x, y, hea
     if upwind or abs(twa_needed) < beta:
         if d_other >= fp[i, FP_LAYLINE_MARGIN] and abs(twa_needed) < _PI / 2:
             gate, since, frac = _gate(fp, fs, is_, i, t, vmg, vmg_t, True)
+            om = fp[i, FP_OVERSTAND]
+            over = om == om and gate == 2 and d_other >= fp[i, FP_LAYLINE_MARGIN] + om and abs(twa) < _RULE7_MAX_TWA
             if gate < 0:
                 if nav_tack(fp, ip, fs, is_, i, t, EV_TACK_LAYLINE, s, twd, vmg, vmg_t, dist,
                             (d_other, fp[i, FP_LAYLINE_MARGIN], float(-s), _NAN, _NAN), E):
+                    return
+            elif over:
+                # rule 7a: overstood by more than the margin: the layline tack waits for the interval only
+                if nav_tack(fp, ip, fs, is_, i, t, EV_TACK_OVERSTOOD, s, twd, vmg, vmg_t, dist,
+                            (d_other, fp[i, FP_LAYLINE_MARGIN], float(-s), om, frac), E):
                     return
             else:
                 _suppressed(fp, is_, i, t, 1, gate, since, frac, vmg, vmg_t,
                             (d_other, fp[i, FP_LAYLINE_MARGIN], float(-s), _NAN), E)
             return
+
+    # rule 7b: the target abaft the beam across the wind (overstood or passed): tack towards it
+    if (fp[i, FP_RETURN_DIST] == fp[i, FP_RETURN_DIST] and upwind and abs(twa_needed) >= _PI / 2
+            and math.copysign(1.0, twa_needed) != s and dist > fp[i, FP_DIRECT_COMMIT] and abs(twa) < _RULE7_MAX_TWA):
+        gate, since, frac = _gate(fp, fs, is_, i, t, vmg, vmg_t, False)
+        ret = 1.0 if returning else 0.0
+        if gate < 0:
+            nav_tack(fp, ip, fs, is_, i, t, EV_TACK_ABAFT, s, twd, vmg, vmg_t, dist,
+                     (twa_needed, ret, _NAN, _NAN, _NAN), E)
+        elif gate == 0:
+            nav_once(is_, 1 << B_SUPP_ABAFT0, E, i, EV_SUPP_ABAFT, t,
+                     (float(R_OVERSTOOD), twa_needed, ret, since, fp[i, FP_MIN_TACK_INTERVAL], dist))
+        else:
+            nav_once(is_, 1 << (B_SUPP_ABAFT0 + 1), E, i, EV_SUPP_ABAFT + 1, t,
+                     (float(R_OVERSTOOD), twa_needed, ret, since, fp[i, FP_MIN_TACK_INTERVAL], dist))
+        return
 
     # 5. rule 2: header
     h = fs[i, FS_N_HEADER]
@@ -984,7 +1170,7 @@ def _duck_upkeep(fp, fs, is_, i, t, awa, twa, ia_code, ia_part, ia_v, E):
 @_kernel()
 def _boat_step(fp, ip, fs, is_, legs, tws_grid, beat_tab, vmg_tab, prof_s, prof_f, prof_n, tab_tws, tab_twa,
                tab_reef, tab_flat, tab_plan, i, t, x, tws, twd, aws, awa, ctl_delta, ctl_reef, ctl_flat, ctl_twist,
-               ctl_plan, dt, ia_code, ia_part, ia_v, E):
+               ctl_plan, dt, ia_code, ia_part, ia_v, E, dual):
     """RaceCrew.step of boat i: the pending new_leg event, navigator, helm, tailer."""
     ev_n, ev_b, ev_c, ev_t, ev_v = E
     heading = x[i, 2]
@@ -1010,7 +1196,7 @@ def _boat_step(fp, ip, fs, is_, legs, tws_grid, beat_tab, vmg_tab, prof_s, prof_
     ctl_delta[i] = helm_step(fp, ip, fs, is_, prof_s, prof_f, prof_n, i, t, heading, u, v, yaw_rate, tws[i],
                              twd[i], twa, awa[i], ctl_delta[i], dt, E)
     r, f, tw, pl = tailer_step(fp, ip, fs, is_, tab_tws, tab_twa, tab_reef, tab_flat, tab_plan, i, t, heel,
-                               tws[i], twa, dt, E)
+                               tws[i], twa, dt, E, aws[i], awa[i], dual)
     ctl_reef[i] = r
     ctl_flat[i] = f
     ctl_twist[i] = tw
@@ -1020,30 +1206,31 @@ def _boat_step(fp, ip, fs, is_, legs, tws_grid, beat_tab, vmg_tab, prof_s, prof_
 @_kernel()
 def crew_step(fp, ip, fs, is_, legs, tws_grid, beat_tab, vmg_tab, prof_s, prof_f, prof_n, tab_tws, tab_twa,
               tab_reef, tab_flat, tab_plan, auto, active, t, x, tws, twd, aws, awa, ctl_delta, ctl_reef, ctl_flat,
-              ctl_twist, ctl_plan, dt, ia_code, ia_part, ia_v, ev_n, ev_b, ev_c, ev_t, ev_v):
+              ctl_twist, ctl_plan, dt, ia_code, ia_part, ia_v, ev_n, ev_b, ev_c, ev_t, ev_v, dual):
     """One control step of every automatic crew (``auto & active``), serially.
 
-    Writes the new actuator positions into ``ctl_*`` and each boat's events into its slots."""
+    Writes the new actuator positions into ``ctl_*`` and each boat's events into its slots. ``dual``: the
+    dual tailers' packed surfaces (:func:`dual_trim`)."""
     E = (ev_n, ev_b, ev_c, ev_t, ev_v)
     for i in range(x.shape[0]):
         if auto[i] and active[i]:
             _boat_step(fp, ip, fs, is_, legs, tws_grid, beat_tab, vmg_tab, prof_s, prof_f, prof_n, tab_tws,
                        tab_twa, tab_reef, tab_flat, tab_plan, i, t, x, tws, twd, aws, awa, ctl_delta, ctl_reef,
-                       ctl_flat, ctl_twist, ctl_plan, dt, ia_code, ia_part, ia_v, E)
+                       ctl_flat, ctl_twist, ctl_plan, dt, ia_code, ia_part, ia_v, E, dual)
 
 
 @_kernel(parallel=True)
 def crew_step_parallel(fp, ip, fs, is_, legs, tws_grid, beat_tab, vmg_tab, prof_s, prof_f, prof_n, tab_tws,
                        tab_twa, tab_reef, tab_flat, tab_plan, auto, active, t, x, tws, twd, aws, awa, ctl_delta,
                        ctl_reef, ctl_flat, ctl_twist, ctl_plan, dt, ia_code, ia_part, ia_v, ev_n, ev_b, ev_c, ev_t,
-                       ev_v):
+                       ev_v, dual):
     """:func:`crew_step` over numba's threads (boats are independent: the same result, bit for bit)."""
     E = (ev_n, ev_b, ev_c, ev_t, ev_v)
     for i in prange(x.shape[0]):
         if auto[i] and active[i]:
             _boat_step(fp, ip, fs, is_, legs, tws_grid, beat_tab, vmg_tab, prof_s, prof_f, prof_n, tab_tws,
                        tab_twa, tab_reef, tab_flat, tab_plan, i, t, x, tws, twd, aws, awa, ctl_delta, ctl_reef,
-                       ctl_flat, ctl_twist, ctl_plan, dt, ia_code, ia_part, ia_v, E)
+                       ctl_flat, ctl_twist, ctl_plan, dt, ia_code, ia_part, ia_v, E, dual)
 
 
 # ==================================================================================================

@@ -2,7 +2,7 @@ r"""The automatic navigator (paper section 6.3(a)): race strategy on one boat, a
 
 Each control step :meth:`Navigator.step` looks at the boat (a :class:`NavContext`) and, through the
 helm's requests (``tack``, ``set_heading``, ``set_awa_ref``; :class:`~racelab.crew.base.HelmLike`),
-applies the paper's six rules:
+applies the paper's six rules, and a seventh of racelab's (not in [1]):
 
 1. **bounds** -- on upwind legs keep within ``bound`` of the course axis: outside it and heading
    further out, tack;
@@ -15,7 +15,13 @@ applies the paper's six rules:
    (the port-tack layline for a port rounding) and ignore headers whose tack would lead away from it;
 6. **direct** -- within ``direct_distance`` of the mark, if bearing away is needed to point at it, sail
    straight to it in heading mode; back to AWA mode when the mark can no longer be fetched, or on the
-   next leg.
+   next leg;
+7. **overstood / passed mark** (``RULE_OVERSTOOD``) -- (a) a layline tack no longer waits for rule 4's
+   VMG recovery once the boat is ``overstand_margin`` beyond the layline (only for
+   ``min_tack_interval``); (b) a boat beyond its mark's gate line that has not rounded it (passed it
+   on the wrong side, or outside the gate radius) sails back round it through a *return point*, and
+   a target lying abaft the beam is tacked for (across the wind) or headed for (on this side).
+   See "Rule 7" below.
 
 States (:attr:`Navigator.state`) and transitions, each with the :class:`~racelab.crew.base.Event`
 ``kind`` it emits (``who='navigator'``)::
@@ -29,6 +35,13 @@ States (:attr:`Navigator.state`) and transitions, each with the :class:`~racelab
     direct  --the target moved above close-hauled,
               farther than direct_commit_distance------->  beat      'direct_off' (+ helm 'mode')
     any     --new_leg(leg, t)-------------------------->  (same)    'new_leg'
+
+The rule-7 return latch (:attr:`Navigator.returning`) is a flag beside the state, like rule 4's
+recovering latch::
+
+    not returning --on or beyond the mark's gate line----------->  returning      'return'
+    returning     --return_distance / 2 behind the gate line----->  not returning  'return_end'
+    any           --new_leg(leg, t)----------------------------->  not returning
 
 Status events, each once per episode (emitted when a condition starts, again only after it has
 lapsed and returned): ``'approach'`` (entered the approach zone), ``'layline'`` (fetching the mark on
@@ -46,6 +59,51 @@ Priority, evaluated each step in this order (the first that acts ends the step):
 4. rule 3, layline (gated by rule 4);
 5. rule 2, header (gated by rule 4; vetoed by rule 5 in the approach zone, when the boat still
    fetches the mark on the current tack, or when the tack would head further out of bounds).
+
+Rule 7 acts inside this order: the return latch is updated before the geometry (so every rule sees
+the return point as the target while it is set); 7a is part of step 4 (the layline tack, gated by
+``min_tack_interval`` instead of rule 4 once overstood); the rule-7 direct entry is the last case of
+step 2; the rule-7 tack towards a target abaft the beam across the wind comes between steps 4 and 5.
+
+Rule 7: overstood and passed marks
+----------------------------------
+Rule 4 can hold a layline tack back until the boat has sailed far past the layline, and the leg
+advances only through the mark's rounding gate (:func:`racelab.course.passed_mark`), so a boat that
+then passes the mark on the wrong side used to sail on until ``t_max`` (none of rules 1-6 acts on a
+mark lying abaft the beam across the wind). Rule 7 closes both holes; it is racelab's, not [1]'s.
+
+* **7a, overstood.** Every second spent beyond the other tack's layline adds about
+  :math:`2\sin^2\beta` seconds of sailing to the leg (the extra distance is :math:`d\tan\beta` for
+  an overstand :math:`d`, gained at :math:`V\sin 2\beta`): 0.8 s per s at :math:`\beta` = 40 deg,
+  while a tack from 85 % instead of 90 % of the target VMG costs hardly more than any other tack. So
+  once ``distance_to_layline(..., -s) >= layline_margin + overstand_margin`` the layline tack is made
+  although rule 4 still reports the boat as recovering (``min_tack_interval`` still applies, against
+  tack-in-tack loops, as for rule 1). Event ``'tack'`` with ``rule = 7``, ``overstand_margin`` and
+  ``vmg_fraction``: "tack: overstood the port layline of M2 by 10.3 m >= 10.0 m, although recovering:
+  VMG 88 % < 90 %".
+* **7b, passed.** With the leg's bearing :math:`b`, :math:`\hat e = (\sin b, \cos b)`, the boat is on
+  or beyond the gate line when :math:`f = (P - M)\cdot\hat e \ge 0`. Since the leg would have
+  advanced had the boat crossed the gate ray, :math:`f \ge 0` on the same leg means the mark was
+  passed on the wrong side (gate offset :math:`g < 0`, the ``passed_mark`` ray coordinate) or outside
+  the gate's radius. The latch is set ('return', with ``beyond_gate`` = f, ``gate_offset`` = g and
+  the return point) and the target becomes the return point
+  :math:`R = M + c\,(\sigma\cos b - \sin b,\; -\sigma\sin b - \cos b)`, ``c = return_distance``
+  behind the gate line and as far to the rounding side (:math:`\sigma` = +1 port rounding: to the
+  right looking along the leg); from there the boat beats up through the correct gate ray (for a
+  windward mark, R lies on or just beyond the layline of the rounding side when
+  :math:`\beta \le 45` deg). All rules then work on R (no mark clearance, no approach zone). The
+  latch clears ('return_end') once :math:`f \le -c/2`, and on a new leg.
+* **7b, abaft the beam.** On an upwind leg a target with :math:`|\mathrm{TWA}_{needed}| \ge 90` deg
+  (level with or above the boat) on the other side of the wind: tack ('tack', ``rule = 7``, gated by
+  ``min_tack_interval`` only; 'suppressed' otherwise) -- not within ``direct_commit_distance`` of the
+  target (its bearing swings fast there) and only at :math:`|\mathrm{TWA}| <` ``RULE7_MAX_TWA``
+  (85 deg: a boat still heading up from a run would have the tack rejected by the helm). On this side,
+  when rule 6 does not go direct (``fetch_bear_away_angle`` None and farther than
+  ``direct_distance``): go direct ('direct', ``rule = 7``). While returning the direct-mode exit test
+  uses :math:`|\mathrm{TWA}_{needed}|` (the return point may lie dead downwind, where the sign flips).
+
+``overstand_margin = None`` turns 7a off; ``return_distance = None`` turns 7b off (the navigator of
+racelab <= session 2).
 
 Header sign
 -----------
@@ -82,6 +140,8 @@ before either use; the paper's navigator reacts to the raw wind (default 0 = off
 
 Implementation choices (not in [1])
 -----------------------------------
+* Bearings use libm's ``math.atan2`` (as the compiled port does; NumPy's ``arctan2`` differs in the last
+  bit for some arguments); distances NumPy's ``hypot`` (as numba's ``math.hypot``).
 * Laylines use the instantaneous TWD at the boat and the VPP beat angle at the current TWS ("given the
   present wind speed and angle", [1]) through :func:`racelab.course.distance_to_layline` and the leg's
   target point (the mark, or the finish-line centre). A boat on tack ``s`` tacks when it reaches the
@@ -121,7 +181,7 @@ import math
 from dataclasses import dataclass
 from typing import Any, NamedTuple
 
-from racelab.course import (Course, Leg, LegType, Mark, bearing_to, distance_to, distance_to_layline,
+from racelab.course import (Course, Leg, LegType, Mark, distance_to, distance_to_layline,
                             lateral_offset, leg_type)
 from racelab.crew.base import Event, Observation, event
 from racelab.errors import ConfigError
@@ -138,7 +198,13 @@ SHIFT_REFERENCES = ("settled", "max_lift")
 FAVOURED_LAYLINES = ("rounding", "opposite", "port", "starboard", "none")
 #: Rule numbers (paper 6.3(a) list order), stored as ``values['rule']`` in tack / hold / suppressed events.
 RULE_BOUND, RULE_HEADER, RULE_LAYLINE, RULE_RECOVERY, RULE_APPROACH, RULE_DIRECT = 1, 2, 3, 4, 5, 6
+#: racelab's rule 7 (not in [1]): overstood / passed-mark recovery (see the module docstring)
+RULE_OVERSTOOD = 7
 #: |awa_ref| restored after direct mode when the helm exposes none [rad] (the paper's Table 1 helm).
+#: rule 7 asks for a tack only at |TWA| below this [rad]: the helm tacks only from |TWA| < 90 deg on
+#: its previous observation, and a boat still heading up from a run (after direct mode) must not
+#: have its tack rejected (a rejected request waits ``max(min_tack_interval, 1 s)``)
+RULE7_MAX_TWA = 85.0 * _DEG
 DEFAULT_AWA_REF = 22.0 * _DEG
 
 _TACK_NAME = {1: "starboard", -1: "port"}
@@ -146,6 +212,13 @@ _TACK_NAME = {1: "starboard", -1: "port"}
 
 def _wrap(a: float) -> float:
     return float(wrap_pi(a))
+
+
+def _bearing(x: float, y: float, tx: float, ty: float) -> float:
+    """Bearing of (tx, ty) from (x, y) [rad], as :func:`racelab.course.bearing_to` but with libm's
+    ``math.atan2``: the compiled port (numba) calls the same function, while NumPy's ``arctan2`` differs
+    from it in the last bit for some 8 % of arguments, enough to split the two engines on a heading setpoint."""
+    return _wrap(math.atan2(float(tx) - float(x), float(ty) - float(y)))
 
 
 def _deg(a: float) -> float:
@@ -206,6 +279,13 @@ class NavigatorParams:
     settle_time: float = 10.0
     #: rule 2: first-order low-pass time constant on the TWD [s]; 0 = raw
     shift_filter_time: float = 0.0
+    #: rule 7a: this far beyond ``layline_margin`` the layline tack waits for ``min_tack_interval``
+    #: only, not for the VMG to recover [m]; None = always wait (rule 4)
+    overstand_margin: float | None = 10.0
+    #: rule 7b: a boat beyond its mark's gate line without having rounded it sails back through a
+    #: point this far behind the gate line and this far to the rounding side of the mark [m];
+    #: None = no return (nor the rule-7 tack and direct entry for a mark abaft the beam)
+    return_distance: float | None = 50.0
 
     def __post_init__(self):
         check_range("header_threshold", self.header_threshold, 0.0, math.pi / 2, lo_open=True, unit="rad")
@@ -230,6 +310,8 @@ class NavigatorParams:
                               f"{self.shift_reference!r} is not one of {', '.join(SHIFT_REFERENCES)}")
         check_range("settle_time", self.settle_time, 0.0, 600.0, unit="s")
         check_range("shift_filter_time", self.shift_filter_time, 0.0, 600.0, unit="s")
+        _opt("overstand_margin", self.overstand_margin, 0.0, 1000.0, unit="m")
+        _opt("return_distance", self.return_distance, 0.0, 1.0e4, lo_open=True, unit="m")
 
 
 class NavContext(NamedTuple):
@@ -296,6 +378,7 @@ class Navigator:
         self.twd_filtered: float | None = None  #: the (filtered) TWD the header is measured on [rad]
         self.header: float = math.nan          #: last header angle, + = header [rad]
         self.recovering: bool = True           #: rule 4 latch
+        self.returning: bool = False           #: rule 7b latch: sailing back round a mark not rounded
         self.t_tack_end: float = -math.inf     #: when the last tack ended [s]
         self._t_recovering: float | None = None  # when the recovering latch was set (timeout origin)
         self.tacks: int = 0                    #: tacks the navigator called
@@ -369,6 +452,7 @@ class Navigator:
         self._now = set()
         self._twa_close = None
         self._heading_sent = None
+        self.returning = False
         name = leg.target.name
         frm = "" if old is None else f"{old.target.name} -> "
         detail = (f"new leg {leg.index}: {frm}{name}, bearing {_deg(leg.bearing) % 360:.1f} deg, "
@@ -451,7 +535,8 @@ class Navigator:
         self.header = math.nan
         return True
 
-    def _to_direct(self, ctx: NavContext, helm, g: _Geo, why: str, events: list[Event], twa_close: float) -> bool:
+    def _to_direct(self, ctx: NavContext, helm, g: _Geo, why: str, events: list[Event], twa_close: float,
+                   rule: int = RULE_DIRECT) -> bool:
         t = ctx.obs.t
         self._awa_mag = self._helm_awa_magnitude(helm)
         evs = list(helm.set_heading(g.aim_bearing, t))
@@ -459,7 +544,7 @@ class Navigator:
                             f"direct: {why}; {g.dist:.0f} m ({g.dist / ctx.boat_length:.1f} lengths) from "
                             f"{ctx.leg.target.name}, heading {_deg(g.aim_bearing) % 360:.1f} deg",
                             dist_to_mark=g.dist, heading_ref=g.aim_bearing, twa_needed=g.twa_needed,
-                            twa=ctx.obs.twa, bear_away=abs(g.twa_needed) - abs(ctx.obs.twa), rule=RULE_DIRECT))
+                            twa=ctx.obs.twa, bear_away=abs(g.twa_needed) - abs(ctx.obs.twa), rule=rule))
         events.extend(evs)
         if self._rejected(evs):
             self._retry_t = t + max(self.params.min_tack_interval, 1.0)
@@ -473,14 +558,14 @@ class Navigator:
     def _geometry(self, ctx: NavContext) -> _Geo:
         p, obs, leg = self.params, ctx.obs, ctx.leg
         s = 1 if obs.twa >= 0.0 else -1
-        tx, ty = leg.x1, leg.y1
+        tx, ty = (leg.x1, leg.y1) if not self.returning else self._return_point(leg)
         dist = float(distance_to(ctx.x, ctx.y, tx, ty))
-        b = float(bearing_to(ctx.x, ctx.y, tx, ty))
+        b = _bearing(ctx.x, ctx.y, tx, ty)
         ax, ay = tx, ty
-        if isinstance(leg.target, Mark) and p.mark_clearance > 0.0:
+        if isinstance(leg.target, Mark) and p.mark_clearance > 0.0 and not self.returning:
             sig = 1.0 if leg.target.rounding == "port" else -1.0   # pass to the right of a port mark
             ax, ay = tx + sig * p.mark_clearance * math.cos(b), ty - sig * p.mark_clearance * math.sin(b)
-        aim = float(bearing_to(ctx.x, ctx.y, ax, ay))
+        aim = _bearing(ctx.x, ctx.y, ax, ay)
         beta = ctx.beat_angle
         upwind = leg_type(obs.twd, leg.bearing, 2.0 * beta) == LegType.UPWIND
         d_own = float(distance_to_layline(ctx.x, ctx.y, (tx, ty), obs.twd, beta, s))
@@ -505,6 +590,50 @@ class Navigator:
             return None                                       # a finish line has no rounding side
         f = -1 if leg.target.rounding == "port" else 1
         return f if mode == "rounding" else -f
+
+    # ---- rule 7b ---------------------------------------------------------------------------------
+    def _return_point(self, leg: Leg) -> tuple[float, float]:
+        """The point the boat sails back to when returning round ``leg``'s mark (rule 7b):
+        ``return_distance`` behind the gate line and as far to the rounding side [m]."""
+        c = self.params.return_distance
+        b = leg.bearing
+        cb, sb = math.cos(b), math.sin(b)
+        sig = 1.0 if leg.target.rounding == "port" else -1.0
+        return leg.x1 + c * (sig * cb - sb), leg.y1 - c * (sig * sb + cb)
+
+    def _return_latch(self, ctx: NavContext, t: float, events: list[Event]) -> None:
+        """Set the return latch when the boat is beyond its mark's gate line (the leg did not advance:
+        it has not rounded the mark); clear it once the boat is half ``return_distance`` back behind."""
+        p, leg = self.params, ctx.leg
+        if p.return_distance is None or not isinstance(leg.target, Mark):
+            return
+        b = leg.bearing
+        cb, sb = math.cos(b), math.sin(b)
+        dx, dy = ctx.x - leg.x1, ctx.y - leg.y1
+        f = dx * sb + dy * cb                             # >= 0: on or beyond the gate line
+        name = leg.target.name
+        if not self.returning:
+            if f < 0.0:
+                return
+            sig = 1.0 if leg.target.rounding == "port" else -1.0
+            g = dx * (sig * cb) + dy * (-sig * sb)        # along the rounding-side gate ray: < 0 wrong side
+            self.returning = True
+            rx, ry = self._return_point(leg)
+            c = p.return_distance
+            side = "right" if sig > 0.0 else "left"
+            how = (f"passed on the wrong side ({-g:.0f} m off it)" if g < 0.0 else
+                   f"passed {g:.0f} m out on the rounding side, beyond the gate")
+            events.append(event(t, self.who, "return",
+                                f"return: {name} {how}, {f:.1f} m beyond its gate line: back round it via a point "
+                                f"{c:.0f} m behind it and {c:.0f} m to its {side}",
+                                dist_to_mark=float(distance_to(ctx.x, ctx.y, leg.x1, leg.y1)), beyond_gate=f,
+                                gate_offset=g, return_x=rx, return_y=ry, return_distance=c, rule=RULE_OVERSTOOD))
+        elif f <= -0.5 * p.return_distance:
+            self.returning = False
+            events.append(event(t, self.who, "return_end",
+                                f"return over: {-f:.1f} m behind the gate line of {name}, rounding it again",
+                                dist_to_mark=float(distance_to(ctx.x, ctx.y, leg.x1, leg.y1)), beyond_gate=f,
+                                rule=RULE_OVERSTOOD))
 
     # ---- rule 4 ----------------------------------------------------------------------------------
     def _recovery(self, t: float, g: _Geo, events: list[Event]) -> None:
@@ -576,6 +705,7 @@ class Navigator:
             self._t_recovering = t
             self._start_reference(t, 1 if obs.twa >= 0.0 else -1)
 
+        self._return_latch(ctx, t, events)
         g = self._geometry(ctx)
         if g.s != self.side:                         # first step, new leg, or a tack we did not call
             self._start_reference(t, g.s)
@@ -593,7 +723,7 @@ class Navigator:
 
         # rule 5 status, layline status
         favoured = self._favoured(ctx.leg) if g.upwind_leg else None
-        approach = g.upwind_leg and g.dist <= p.mark_approach_distance
+        approach = g.upwind_leg and not self.returning and g.dist <= p.mark_approach_distance
         if approach:
             d_f = (float(distance_to_layline(ctx.x, ctx.y, (g.tx, g.ty), obs.twd, ctx.beat_angle, favoured))
                    if favoured is not None else math.nan)
@@ -605,7 +735,7 @@ class Navigator:
                        favoured=0 if favoured is None else favoured, dist_to_favoured_layline=d_f,
                        rule=RULE_APPROACH)
         fetching = g.d_own >= 0.0 and abs(g.twa_needed) < math.pi / 2
-        if fetching and g.upwind_leg:
+        if fetching and g.upwind_leg and not self.returning:
             self._once(events, ("layline", g.s), t, "layline",
                        f"layline: fetching {ctx.leg.target.name} on {_TACK_NAME[g.s]} "
                        f"({g.d_own:.0f} m beyond, {g.dist:.0f} m to go)", distance_to_layline=g.d_own,
@@ -636,13 +766,40 @@ class Navigator:
                        f">= margin {p.layline_margin:.1f} m")
                 vals = dict(distance_to_layline=g.d_other, layline_margin=p.layline_margin, layline=-g.s)
                 gate = self._gate(t, g, speed=True)
+                over = (p.overstand_margin is not None and gate is not None and gate[0] == "recovering"
+                        and g.d_other >= p.layline_margin + p.overstand_margin and abs(obs.twa) < RULE7_MAX_TWA)
                 if gate is None:
                     if self._tack(ctx, helm, g, RULE_LAYLINE, why, events, **vals):
+                        return
+                elif over:
+                    # rule 7a: overstanding further costs more than tacking before the VMG is back
+                    why = (f"overstood the {other} layline of {ctx.leg.target.name} by {g.d_other:.1f} m >= "
+                           f"{p.layline_margin + p.overstand_margin:.1f} m, although {gate[1]}")
+                    if self._tack(ctx, helm, g, RULE_OVERSTOOD, why, events, **vals,
+                                  overstand_margin=p.overstand_margin, vmg_fraction=gate[2]["vmg_fraction"]):
                         return
                 else:
                     self._once(events, ("suppressed", RULE_LAYLINE, gate[0]), t, "suppressed",
                                f"{why} but {gate[1]}", rule=RULE_LAYLINE, **vals, **gate[2])
                 return                                   # at the layline: no header tack either
+
+        # rule 7b: the target abaft the beam across the wind (overstood or passed): tack towards it
+        # (not within direct_commit_distance, where the bearing swings fast; not before the boat has come
+        # up from a run, see RULE7_MAX_TWA)
+        if (p.return_distance is not None and g.upwind_leg and abs(g.twa_needed) >= math.pi / 2
+                and math.copysign(1.0, g.twa_needed) != g.s and g.dist > p.direct_commit_distance
+                and abs(obs.twa) < RULE7_MAX_TWA):
+            what = f"the return point of {ctx.leg.target.name}" if self.returning else ctx.leg.target.name
+            why = (f"{what} lies abaft the beam across the wind (TWA {_deg(g.twa_needed):.0f} deg needed, "
+                   f"{g.dist:.0f} m away): tack to head for it")
+            vals = dict(twa_needed=g.twa_needed, returning=float(self.returning))
+            gate = self._gate(t, g, speed=False)
+            if gate is None:
+                self._tack(ctx, helm, g, RULE_OVERSTOOD, why, events, **vals)
+            else:
+                self._once(events, ("suppressed", RULE_OVERSTOOD, gate[0]), t, "suppressed", f"{why} but {gate[1]}",
+                           rule=RULE_OVERSTOOD, **vals, **gate[2])
+            return
 
         # 5. rule 2: header -----------------------------------------------------------------------
         h = self.header
@@ -689,6 +846,10 @@ class Navigator:
             why = f"within {p.direct_distance:.0f} m and bearing away {_deg(bear):.1f} deg fetches it"
         elif p.fetch_bear_away_angle is not None and bear >= p.fetch_bear_away_angle:
             why = f"fetching by bearing away {_deg(bear):.1f} deg >= {_deg(p.fetch_bear_away_angle):.1f} deg"
+        elif p.return_distance is not None and abs(g.twa_needed) >= math.pi / 2:
+            # rule 7b: overstood or passed, the target lies abaft the beam on this side: head for it
+            why = f"the target lies abaft the beam (TWA {_deg(g.twa_needed):.0f} deg needed)"
+            return self._to_direct(ctx, helm, g, why, events, twa_close=abs(obs.twa), rule=RULE_OVERSTOOD)
         else:
             return False
         return self._to_direct(ctx, helm, g, why, events, twa_close=abs(obs.twa))
@@ -697,8 +858,9 @@ class Navigator:
         p, obs = self.params, ctx.obs
         t = obs.t
         close = self._twa_close if self._twa_close is not None else ctx.beat_angle
-        lost = ((g.s * g.twa_needed if g.upwind_leg else abs(g.twa_needed)) < close - p.direct_exit_tolerance
-                and g.dist > p.direct_commit_distance)
+        # (returning, the target may lie dead downwind, where the sign of its TWA flips: use |TWA|)
+        need = g.s * g.twa_needed if g.upwind_leg and not self.returning else abs(g.twa_needed)
+        lost = need < close - p.direct_exit_tolerance and g.dist > p.direct_commit_distance
         if lost:
             if t < self._retry_t:
                 return

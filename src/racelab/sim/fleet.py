@@ -105,8 +105,11 @@ def _setup(scenarios, externals, interactions):
             x0.append(st)
             models.append(_dynamic(b.yacht))
             g, ang, _, awa, vmg = _targets(b.yacht)
-            if c.tailer not in ("vpp", "fixed", "heel_pid"):
-                raise ConfigError("crew.tailer", f"{c.tailer!r} is not one of 'vpp', 'heel_pid', 'fixed'")
+            if c.tailer not in ("vpp", "fixed", "heel_pid", "dual"):
+                raise ConfigError("crew.tailer", f"{c.tailer!r} is not one of 'vpp', 'heel_pid', 'fixed', 'dual'")
+            if c.tailer == "dual" and c.dual.plan >= len(b.yacht.rig.plans):
+                raise ConfigError("crew.dual.plan", f"{c.dual.plan} is not a sail plan of {b.yacht.name!r} "
+                                                    f"(allowed [0, {len(b.yacht.rig.plans) - 1}])")
             heel = HeelPidParams.for_model(_dynamic(b.yacht).forces) if c.tailer == "heel_pid" else None
             hkey = (c.awa_ref, c.tack_style, c.profile, c.rudder_rate)
             if hkey not in _HELM_CACHE:
@@ -115,7 +118,8 @@ def _setup(scenarios, externals, interactions):
             fboats.append(FleetBoat(
                 helm=_HELM_CACHE[hkey],
                 nav=_nav_params(c.header_threshold), awa_ref=sign * c.awa_ref, tailer=c.tailer,
-                table=_trim_table(b.yacht), heel=heel, fixed=(c.reef, c.flat, c.twist), tws_grid=g, beat=ang,
+                table=_trim_table(b.yacht), heel=heel, fixed=(c.reef, c.flat, c.twist),
+                dual=c.dual if c.tailer == "dual" else None, tws_grid=g, beat=ang,
                 vmg_at_awa=np.array([np.interp(abs(c.awa_ref), awa[k], vmg[k]) for k in range(len(g))]),
                 boat_length=b.yacht.hull.length_overall, course=sc.course, end_abeam=sc.end == "abeam",
                 skill=float(skills.get(b.name, c.skill))))
@@ -396,7 +400,7 @@ def _run_compiled(loop, wp, wgroups, x, xn, c, dt, cdt, k_ctl, models, crew, aut
     lim_speed = np.array([RUNAWAY_FROUDE * m.hull_speed for m in models], dtype=float)
     crew_arrs = (crew.fp, crew.ip, crew.fs, crew.is_, crew.legs, crew.tws_grid, crew.beat_tab, crew.vmg_tab,
                  crew.prof_s, crew.prof_f, crew.prof_n, crew.tab_tws, crew.tab_twa, crew.tab_reef, crew.tab_flat,
-                 crew.tab_plan)
+                 crew.tab_plan, crew.dual)
     zi = np.zeros(n, dtype=np.int64)
     if inter is not None:
         sh = inter.params.shadow

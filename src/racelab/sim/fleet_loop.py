@@ -56,7 +56,7 @@ _PI = math.pi
 _TWO_PI = 2.0 * math.pi
 
 
-@njit(error_model="numpy")
+@njit(error_model="numpy", cross_module=True)
 def _check_boat(fm, twist, plan):
     if plan < 0 or plan >= fm.plans.shape[0]:
         raise IndexError("plan index out of range")
@@ -64,7 +64,7 @@ def _check_boat(fm, twist, plan):
         raise ValueError("twist must lie in [0, 1) (t = 0 is the untwisted reference)")
 
 
-@njit(error_model="numpy")
+@njit(error_model="numpy", cross_module=True)
 def apparent_only(fm, u, v, p, r, tws, twa, reef, twist, plan):
     """(aws, awa) of ``physics.fast._loads`` without its forces: the same operations as its first lines
     (the apparent wind at the centre of effort, MODEL.md section 4), a fifth of its cost.
@@ -78,7 +78,7 @@ def apparent_only(fm, u, v, p, r, tws, twa, reef, twist, plan):
     return F._apparent_wind(tws, ctwa, stwa, u, v + r * x_ce + p * z_ce)
 
 
-@njit(error_model="numpy")
+@njit(error_model="numpy", cross_module=True)
 def _apparent(models, mi, x, cd, cr, cf, ct, cp, tws, twd, aws, awa):
     for i in range(x.shape[0]):
         fm = models[mi[i]]
@@ -87,7 +87,7 @@ def _apparent(models, mi, x, cd, cr, cf, ct, cp, tws, twd, aws, awa):
         aws[i], awa[i] = apparent_only(fm, x[i, 4], x[i, 5], x[i, 6], x[i, 7], tws[i], twa, cr[i], ct[i], cp[i])
 
 
-@njit(error_model="numpy")
+@njit(error_model="numpy", cross_module=True)
 def _rk4_boat(models, mi, i, x, xn, cd, cr, cf, ct, cp, tws, twd, dt):
     fm = models[mi[i]]
     _check_boat(fm, ct[i], cp[i])
@@ -97,7 +97,7 @@ def _rk4_boat(models, mi, i, x, xn, cd, cr, cf, ct, cp, tws, twd, dt):
         xn[i, k] = y[k]
 
 
-@njit(error_model="numpy")
+@njit(error_model="numpy", cross_module=True)
 def _physics_serial(models, mi, x, xn, cd, cr, cf, ct, cp, tws, twd, active, dt):
     for i in range(x.shape[0]):
         if active[i]:
@@ -107,7 +107,7 @@ def _physics_serial(models, mi, x, xn, cd, cr, cf, ct, cp, tws, twd, active, dt)
                 xn[i, k] = x[i, k]
 
 
-@njit(error_model="numpy", parallel=True)
+@njit(error_model="numpy", parallel=True, cross_module=True)
 def _physics_parallel(models, mi, x, xn, cd, cr, cf, ct, cp, tws, twd, active, dt):
     for i in prange(x.shape[0]):
         if active[i]:
@@ -117,7 +117,7 @@ def _physics_parallel(models, mi, x, xn, cd, cr, cf, ct, cp, tws, twd, active, d
                 xn[i, k] = x[i, k]
 
 
-@njit(error_model="numpy")
+@njit(error_model="numpy", cross_module=True)
 def _health(x, i, lim_speed):
     """racelab.physics.dynamics.health of one boat: 0 ok, 1 non-finite, 2 capsized, 3 runaway."""
     finite = True
@@ -133,20 +133,20 @@ def _health(x, i, lim_speed):
     return 0
 
 
-@njit(error_model="numpy")
+@njit(error_model="numpy", cross_module=True)
 def _wind(wp, wg, t, x, tws, twd):
     base, travel, comp_off, comp, tab_x, tab_y, tab_y2 = wp
     for i in range(x.shape[0]):
         tws[i], twd[i] = wind_at(base, travel, comp_off, comp, tab_x, tab_y, tab_y2, wg[i], t, x[i, 0], x[i, 1])
 
 
-@njit(error_model="numpy")
+@njit(error_model="numpy", cross_module=True)
 def fill_wind(wp, wg, t, x, tws, twd):
     """The true wind at every boat (x (N, 8)) at time t, into tws, twd."""
     _wind(wp, wg, t, x, tws, twd)
 
 
-@njit(error_model="numpy")
+@njit(error_model="numpy", cross_module=True)
 def run_segment(loop, max_steps, dt, cdt, k_ctl, parallel,
                 models, mi, wp, wg, x, xn, ctl, tws, twd, tw_eff, td_eff, aws, awa,
                 crew, ev, auto, ia_on, shadow_on, sh_par, ia_par, race_of, bl, mast, ia_state,
@@ -160,7 +160,7 @@ def run_segment(loop, max_steps, dt, cdt, k_ctl, parallel,
     """
     cd, cr, cf, ct, cp = ctl
     (fp, ip, fs, is_, legs, tws_grid, beat_tab, vmg_tab, prof_s, prof_f, prof_n, tab_tws, tab_twa, tab_reef,
-     tab_flat, tab_plan) = crew
+     tab_flat, tab_plan, dual) = crew
     ev_n, ev_b, ev_c, ev_t, ev_v = ev
     fmax, src, code, part, vals, awa_last, have_awa, duck_state, duck_partner, tacking = ia_state
     st_log, d_log, r_log, f_log, t_log, p_log, aws_log, awa_log, tws_log, twd_log = logs
@@ -210,11 +210,11 @@ def run_segment(loop, max_steps, dt, cdt, k_ctl, parallel,
                     K.crew_step_parallel(fp, ip, fs, is_, legs, tws_grid, beat_tab, vmg_tab, prof_s, prof_f, prof_n,
                                          tab_tws, tab_twa, tab_reef, tab_flat, tab_plan, auto, active, t, x, tw_eff,
                                          td_eff, aws, awa, cd, cr, cf, ct, cp, cdt, code, part, vals, ev_n, ev_b, ev_c,
-                                         ev_t, ev_v)
+                                         ev_t, ev_v, dual)
                 else:
                     K.crew_step(fp, ip, fs, is_, legs, tws_grid, beat_tab, vmg_tab, prof_s, prof_f, prof_n, tab_tws,
                                 tab_twa, tab_reef, tab_flat, tab_plan, auto, active, t, x, tw_eff, td_eff, aws, awa,
-                                cd, cr, cf, ct, cp, cdt, code, part, vals, ev_n, ev_b, ev_c, ev_t, ev_v)
+                                cd, cr, cf, ct, cp, cdt, code, part, vals, ev_n, ev_b, ev_c, ev_t, ev_v, dual)
                 any_ev = False
                 for i in range(n):
                     if ev_n[i] > 0:

@@ -1,10 +1,10 @@
 """A race: scenario -> yachts, crews, wind and course -> :func:`racelab.sim.loop.simulate` -> result.
 
 Each boat's crew is a helmsman (:class:`racelab.crew.helmsman.Helmsman`), a tailer (VPP-optimal trim,
-heel PID or fixed trim) and a navigator (:class:`racelab.crew.navigator.Navigator`), joined by
-:class:`RaceCrew`, which also keeps track of the boat's leg. Boats start at the VPP's steady state
-("regime values", paper section 6.2a) for the wind at their start position, on the tack the scenario
-gives, sailing at their helmsman's AWA setpoint.
+heel PID, fixed trim, or the dual tailer's per-sail response surfaces) and a navigator
+(:class:`racelab.crew.navigator.Navigator`), joined by :class:`RaceCrew`, which also keeps track of
+the boat's leg. Boats start at the VPP's steady state ("regime values", paper section 6.2a) for the
+wind at their start position, on the tack the scenario gives, sailing at their helmsman's AWA setpoint.
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ from racelab.course import Course, Line, Mark, crossed, on_port_layline_and_mark
 from racelab.crew.base import Event, event
 from racelab.crew.helmsman import Helmsman, HelmsmanParams
 from racelab.crew.navigator import NavContext, Navigator, NavigatorParams
-from racelab.crew.tailer import HeelPidParams, HeelPidTailer, TrimTable, VppTrimTailer
+from racelab.crew.tailer import DualTailer, DualTailerParams, HeelPidParams, HeelPidTailer, TrimTable, VppTrimTailer
 from racelab.errors import ConfigError
 from racelab.physics.dynamics import N_STATE, DynamicModel, S, dynamic_model
 from racelab.physics.yacht import Yacht
@@ -37,7 +37,7 @@ class CrewSpec:
     header_threshold: float = math.radians(5.0)  #: navigator tacks on headers of at least this [rad]
     tack_style: str = "pid"                      #: 'pid' or 'prescribed'
     profile: str = "come_up_peak"                #: rudder profile for prescribed tacks
-    tailer: str = "vpp"                          #: 'vpp', 'heel_pid' or 'fixed'
+    tailer: str = "vpp"                          #: 'vpp', 'heel_pid', 'fixed' or 'dual'
     reef: float = 1.0                            #: trim of a 'fixed' tailer (paper Tables 2-3) [-]
     flat: float = 1.0
     twist: float = 0.0                           #: racelab twist t in [0, 1): 0 = the paper's t = 1.0
@@ -45,10 +45,17 @@ class CrewSpec:
     rudder_rate: float = math.radians(20.0)
     #: fleet-tactics skill in [0, 1] (racelab.sim.interact): how early the crew acts at a crossing
     skill: float = 0.7
+    #: the dual tailer's sails, response surfaces and sail plan (paper section 6.2c): required with
+    #: tailer 'dual', refused with any other
+    dual: DualTailerParams | None = None
 
     def __post_init__(self):
         if not (isinstance(self.skill, (int, float)) and 0.0 <= self.skill <= 1.0):
             raise ConfigError("crew.skill", f"{self.skill!r} is outside the allowed range [0, 1]")
+        if self.tailer == "dual" and not isinstance(self.dual, DualTailerParams):
+            raise ConfigError("crew.dual", f"tailer 'dual' needs DualTailerParams, got {type(self.dual).__name__}")
+        if self.tailer != "dual" and self.dual is not None:
+            raise ConfigError("crew.dual", f"is only used with tailer 'dual' (tailer is {self.tailer!r})")
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -219,8 +226,14 @@ class RaceCrew:
             self.tailer = HeelPidTailer(HeelPidParams.for_model(_dynamic(spec.yacht).forces))
         elif c.tailer == "fixed":
             self.tailer = FixedTailer(table, c.reef, c.flat, c.twist)
+        elif c.tailer == "dual":
+            n_plans = len(spec.yacht.rig.plans)
+            if c.dual.plan >= n_plans:
+                raise ConfigError("crew.dual.plan", f"{c.dual.plan} is not a sail plan of {spec.yacht.name!r} "
+                                                    f"(allowed [0, {n_plans - 1}])")
+            self.tailer = DualTailer(c.dual)
         else:
-            raise ConfigError("crew.tailer", f"{c.tailer!r} is not one of 'vpp', 'heel_pid', 'fixed'")
+            raise ConfigError("crew.tailer", f"{c.tailer!r} is not one of 'vpp', 'heel_pid', 'fixed', 'dual'")
         self.pending: list[Event] = []
         self.boat_length = spec.yacht.hull.length_overall
         # the VPP's beat angle and the steady VMG at this helmsman's awa_ref, against TWS (interpolated per step)
