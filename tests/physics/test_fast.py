@@ -93,8 +93,9 @@ def test_pack_is_flat_float64(name):
     for a in fm:
         assert a.dtype == np.float64 and a.flags.c_contiguous
     assert fm.par.shape == (fast.N_PAR,)
-    assert fm.plans.shape == (p.forces.n_plans, 4, 181)
+    assert fm.plans.shape == (p.forces.n_plans, fast.N_PLAN_PLANES, 181) and fast.N_PLAN_PLANES == 5
     np.testing.assert_array_equal(fm.plans[:, fast.T_CL], p.forces.plan_cl)
+    np.testing.assert_array_equal(fm.plans[:, fast.T_HEFF], p.forces.plan_heff)   # ORC 2013 H_E row
     np.testing.assert_array_equal(fm.hull[1], p.forces.tab_te)
     np.testing.assert_array_equal(fm.foils[fast.F_R_CDS], p.forces.tab_r_cds)
     assert fm.par[fast.P_I_ZZ] == p.i_zz and fm.par[fast.P_Z_G] == p.z_g

@@ -273,3 +273,23 @@ def test_tank_curve_replaces_the_regression_upright():
     curve = np.interp(v, y.hull.resistance_speed, y.hull.resistance_force)
     # between nodes the lookup interpolates a piecewise-linear curve: error <= h * max slope jump / 4
     np.testing.assert_allclose(upright, curve, rtol=5e-3)
+
+
+@pytest.mark.parametrize("name", builtin_names())
+def test_plan_effective_height_rows(name):
+    """ORC 2013 effective height per plan on AWA_GRID: span_correction x kheff x H for main + headsail
+    plans, the constant spinnaker_height x H for plans with a sail set flying."""
+    from racelab.physics import sails
+    from racelab.physics.model import AWA_GRID, compile_yacht
+
+    y = load_yacht(name)
+    m = compile_yacht(y)
+    assert m.plan_heff.shape == (m.n_plans, AWA_GRID.size)
+    for k, plan in enumerate(y.rig.plans):
+        kinds = {y.rig.sail(s).kind for s in plan.sails}
+        if kinds & set(sails.FLYING_KINDS):
+            np.testing.assert_allclose(m.plan_heff[k], y.rig.spinnaker_height * y.rig.mast_height, rtol=1e-15)
+        else:
+            ref = y.rig.span_correction * np.interp(np.minimum(AWA_GRID, np.pi / 2), sails.ORC_KHEFF_AWA,
+                                                    sails.ORC_KHEFF) * y.rig.mast_height
+            np.testing.assert_allclose(m.plan_heff[k], ref, rtol=1e-15)

@@ -272,6 +272,59 @@ def test_effective_rig_height():
     np.testing.assert_allclose(effective_rig_height(h, -a), he)
 
 
+def test_orc_effective_span_correction_yd41():
+    """ORC 2013 effective-span correction for the YD-41 rig (inputs in the WinVPP benchmark header:
+    roach 0.1, P 16.6, BAD 1.0, I 16.2, J 5.1, LPG 5.4). By hand: F = 16.2/17.6 = 0.92045,
+    O = 5.4/5.1 = 1.05882; 1.1 - 0.008 + 0.5 (0.68 + 0.285341 + 0.007941 - 1.1) = 1.028641."""
+    c = sails.orc_effective_span_correction(0.1, 16.2 / 17.6, 5.4 / 5.1)
+    assert c == pytest.approx(1.028641, abs=1e-6)
+    # the YD-41 file carries it rounded to 3 decimals
+    assert abs(c - 1.029) < 5e-4
+    # more roach, a taller foretriangle, more overlap: a larger effective span
+    assert sails.orc_effective_span_correction(0.3, 0.92, 1.06) > c
+    assert sails.orc_effective_span_correction(0.1, 1.0, 1.06) > c
+    assert sails.orc_effective_span_correction(0.1, 0.92, 1.5) > c
+
+
+def test_orc_spinnaker_height_ratio_yd41():
+    """t_f = 0.16 (1 - 0.024) + 0.94 x 16.6 + 1.0 = 16.76016 m; (t_f + HBI 1.8) / (P + BAD 17.6) = 1.054555."""
+    k = sails.orc_spinnaker_height_ratio(p=16.6, bad=1.0, i=16.2, hbi=1.8)
+    assert k == pytest.approx(18.56016 / 17.6, rel=1e-12)
+    # b is the taller of the main hoist and the foretriangle
+    assert sails.orc_spinnaker_height_ratio(p=16.6, bad=1.0, i=20.0, hbi=1.8) == pytest.approx(18.56016 / 20.0)
+
+
+def test_orc_effective_height():
+    h, c = 19.4, 1.029
+    # main + headsail: c x kheff(|AWA|) x H at the table's nodes, held past 90 deg, mirror-symmetric
+    for a_deg, k in ((0.0, 1.0058), (15.0155, 1.2129), (40.8825, 0.9897), (90.0, 0.7997)):
+        assert sails.orc_effective_height(h, a_deg * DEG, span_correction=c) == pytest.approx(c * k * h, rel=1e-12)
+        assert sails.orc_effective_height(h, -a_deg * DEG, span_correction=c) == pytest.approx(c * k * h, rel=1e-12)
+    assert sails.orc_effective_height(h, 150 * DEG, span_correction=c) == pytest.approx(c * 0.7997 * h)
+    # peak above the paper's constant 1.10 upwind (AWA 15-27 deg) and below it past AWA 40 deg
+    a = np.linspace(0.0, math.pi, 181)
+    he = sails.orc_effective_height(h, a, span_correction=c)
+    assert he.shape == a.shape and np.all(np.isfinite(he))
+    assert np.all(he[(a >= 15 * DEG) & (a <= 27 * DEG)] > 1.10 * h)
+    assert np.all(he[a >= 41 * DEG] < effective_rig_height(h, a[a >= 41 * DEG]))
+    # a plan with a sail set flying: the constant k_spi x H, no kheff
+    hs = sails.orc_effective_height(h, a, span_correction=c, flying=True, spinnaker_height=1.055)
+    np.testing.assert_array_equal(hs, np.full(a.shape, 1.055 * h))
+    assert sails.FLYING_KINDS == ("spinnaker", "asymmetric", "code0")
+
+
+def test_orc_aero_heel():
+    """ORC's phi_up = 0.5 (|phi| + 10 deg (|phi|/30 deg)^2): 15 deg -> 0.5 (15 + 2.5) = 8.75 deg,
+    30 -> 20, 90 -> 90 (equal to the heel), beyond 90 the heel itself; even in phi."""
+    for phi, up in ((0.0, 0.0), (15.0, 8.75), (30.0, 20.0), (90.0, 90.0), (120.0, 120.0)):
+        assert sails.orc_aero_heel(phi * DEG) == pytest.approx(up * DEG, abs=1e-12)
+        assert sails.orc_aero_heel(-phi * DEG) == pytest.approx(up * DEG, abs=1e-12)
+    p = np.linspace(-math.pi / 2, math.pi / 2, 181)
+    up = sails.orc_aero_heel(p)
+    assert np.all(up <= np.abs(p) + 1e-15) and np.all(up >= 0.0)
+    assert np.all(np.diff(up[p >= 0]) > 0.0)
+
+
 def test_orc_aux_lookups():
     assert orc_kheff(0.0) == 1.0058 and orc_kheff(math.pi) == 0.7997
     assert orc_kheff(-90 * DEG) == 0.7997

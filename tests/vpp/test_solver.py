@@ -220,3 +220,22 @@ def test_optimised_trim_is_no_slower_than_a_coarse_search(name):
     loss = (best - tr.speed) / KNOT
     bad = loss > 0.05
     assert not bad.any(), f"optimiser slower by {np.round(loss[bad], 3)} kn at {where(bad, tws, twa)}"
+
+
+def test_stalled_keel_branch_is_not_a_sailing_state():
+    """J/70, TWS 20 kn, course 44 deg off the wind: full sail lands Newton on a crabbing branch (2.3 kn,
+    leeway 34 deg, rudder 20 deg, heel 5 deg: below the light-air threshold, so it used to be taken as
+    the answer without a trim search). The keel is stalled there (its lift peaks at 24.8 deg), so
+    optimise_trim rejects it and finds the reefed state of the neighbouring angles (6.7 kn, heel 17 deg)."""
+    from racelab.vpp.solver import keel_stall_angle
+
+    m = compile_yacht(load_yacht("j70"))
+    tws, twa = 20.0 * KNOT, np.deg2rad(44.0)
+    full = solve_equilibrium(m, tws=tws, twa=twa, wind_ref="course")
+    stall = keel_stall_angle(m)
+    assert np.rad2deg(stall) == pytest.approx(24.8, abs=0.1)
+    alpha = lambda x: abs(np.arctan2(-x[IV] * np.cos(x[IPHI]), x[IU]))  # noqa: E731
+    assert full.converged and alpha(full.x) > stall          # the spurious branch exists ...
+    tr = optimise_trim(m, tws=np.array(tws), twa=np.array(twa), wind_ref="course")
+    assert tr.converged and alpha(tr.x) < np.deg2rad(10.0)   # ... and is not chosen
+    assert np.hypot(tr.x[IU], tr.x[IV]) / KNOT > 6.5

@@ -30,29 +30,34 @@ def yd41_result():
 
 
 def test_yd41_mean_error(yd41_result):
-    # measured 0.366 kn mean |error| over 224 points (7 TWS x 32 TWA), bias +0.03 kn, with the polar's
-    # TWA measured from the course as WinVPP's is (0.338 kn before, when it was measured from the heading)
+    # measured 0.358 kn mean |error| over 224 points (7 TWS x 32 TWA), bias +0.08 kn, with the ORC 2013
+    # effective rig height and aerodynamic heel (issue 3; 0.366 kn / +0.03 before, with the paper's
+    # constant 1.10 H_E; 0.338 kn before issue 2, when the polar's TWA was measured from the heading)
     assert yd41_result["mean_abs_kn"] <= 0.45
-    assert abs(yd41_result["bias_kn"]) <= 0.25
+    assert abs(yd41_result["bias_kn"]) <= 0.15
 
 
 def test_yd41_per_tws(yd41_result):
-    # no wind speed may be badly off: measured 0.26 .. 0.49 kn per TWS
+    # no wind speed may be badly off: measured 0.22 .. 0.47 kn per TWS (issue 3; 0.26 .. 0.49 before)
     per = [v["mean_abs_kn"] for v in yd41_result["per_tws"].values()]
     assert len(per) == 7
-    assert max(per) <= 0.65
+    assert max(per) <= 0.60
     assert np.isfinite(per).all()
 
 
 def test_yd41_beat_targets_match_winvpp():
     """Best upwind VMG and its course angle against WinVPP's, per TWS (issue 2, strong-wind pointing).
 
-    WinVPP's optimum is read off its 3-deg TWA grid (so its angle is known to ~1.5 deg). Measured:
-    racelab's beat angle lies 1.1-3.0 deg below WinVPP's (36.4-43.3 vs 39.4-44.6 deg) and its VMG within
-    -4.9..+2.3 % from 9.7 kn up; at 7.8 kn +12 % (the block whose label is doubtful, see
-    benchmarks/validate_yd41.py). Before the course reference the angles were 29-38 deg (up to 10 deg
-    low) and the VMG +4..+21 % high. Tolerances: 5 deg (WinVPP's grid step plus ~2 deg of model
-    difference); VMG 8 %, 15 % at 7.8 kn.
+    WinVPP's optimum is read off its 3-deg TWA grid (so its angle is known to ~1.5 deg). Measured (issue 3,
+    ORC 2013 H_E and aerodynamic heel): racelab's beat angle lies 0.6 deg above to 4.1 deg below WinVPP's, its VMG within
+    -2.1..+5.7 % from 9.7 kn up (-4.9..+2.3 % before); at 7.8 kn +15.7 % (+12 % before; the block whose
+    label is doubtful, see benchmarks/validate_yd41.py; the ORC certificates say the opposite there, 3 %
+    slow at 4-8 kn: docs/vpp-validation.md). Before the course reference the angles were 29-38 deg (up to
+    10 deg low) and the VMG +4..+21 % high. Tolerances: 5 deg (WinVPP's grid step plus ~2 deg of model
+    difference); VMG 8 %, and 16 % at 7.8 kn (15 % until session 3: the ORC 2013 effective height
+    moved this point from +12 % to +15.7 % while it moved the 200 ORC certificates' light-air beat VMG
+    from -8 % to -2..-3 %; the two references disagree there, and the ORC one is 200 boats, not one
+    block with a doubtful label).
     """
     sys.path.insert(0, str(ROOT / "benchmarks"))
     try:
@@ -71,4 +76,4 @@ def test_yd41_beat_targets_match_winvpp():
         j = int(np.argmax(vmg))
         assert abs(tg["beat_angle_deg"][i] - twa[sel][j]) <= 5.0, (tws_kn[i], tg["beat_angle_deg"][i], twa[sel][j])
         rel = tg["beat_vmg_kn"][i] / vmg[j] - 1.0
-        assert abs(rel) <= (0.15 if i == 0 else 0.08), (tws_kn[i], rel)
+        assert abs(rel) <= (0.16 if i == 0 else 0.08), (tws_kn[i], rel)

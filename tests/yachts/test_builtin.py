@@ -145,3 +145,21 @@ def test_j70_class_figures():
     rm_boat_20 = y.hull.displacement * np.interp(math.radians(20), y.stability.gz_heel, y.stability.gz)
     rm_crew_20 = y.stability.crew_mass * y.crew_arm * math.cos(math.radians(20))
     assert 0.3 <= rm_crew_20 / (rm_boat_20 + rm_crew_20) <= 0.6
+
+
+# rig measurements quoted in each file's source text: roach, P, BAD (above the base of I), I, J, LPG, HBI
+_RIG_DIMS = {"yd41": (0.1, 16.6, 1.0, 16.2, 5.1, 5.4, 1.8),
+             "j70": (0.3, 8.6, 0.9, 7.9, 2.45, 2.63, 0.75),
+             "iacc": (0.5, 32.0, 0.8, 27.5, 8.2, 8.364, 1.2)}   # IACC: boom 2.0 m above the water - HBI 1.2
+
+
+@pytest.mark.parametrize("name", sorted(_RIG_DIMS))
+def test_builtin_effective_heights_follow_orc(name):
+    """span_correction and spinnaker_height of the built-in files are ORC 2013's formulas of their rig
+    dimensions (racelab.physics.sails), rounded to 3 decimals in the file."""
+    from racelab.physics.sails import orc_effective_span_correction, orc_spinnaker_height_ratio
+
+    roach, p, bad, i, j, lpg, hbi = _RIG_DIMS[name]
+    rig = load_yacht(name).rig
+    assert rig.span_correction == pytest.approx(orc_effective_span_correction(roach, i / (p + bad), lpg / j), abs=5e-4)
+    assert rig.spinnaker_height == pytest.approx(orc_spinnaker_height_ratio(p=p, bad=bad, i=i, hbi=hbi), abs=5e-4)

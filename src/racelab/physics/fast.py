@@ -8,7 +8,7 @@ formula in the same order of operations, so the two paths agree to round-off (th
 few ulp, ~1e-15 relative, is what they show). The exceptions are rewrites that change only the last bits
 and are marked in the code: ``hypot(x, y)`` as ``sqrt(x*x + y*y)``, ``cos``/``sin`` of an ``atan2`` as the
 ratios of its operands, ``y**8`` and ``z**(1/8)`` by squarings and square roots; together they make a
-force evaluation ~1.2x faster. A skipped cosine where the rig-height blend is clipped is exact.
+force evaluation ~1.2x faster.
 
 Usage::
 
@@ -51,7 +51,7 @@ from typing import NamedTuple
 import numpy as np
 
 from racelab._jit import HAVE_NUMBA, njit
-from racelab.physics import hydro, model as _model
+from racelab.physics import hydro, model as _model, sails as _sails
 from racelab.physics.constants import NU_WATER, RHO_AIR, RHO_WATER
 from racelab.physics.dynamics import N_STATE, Controls, DynamicModel, Wind
 from racelab.physics.forces import canoe_sway_added_mass
@@ -129,8 +129,9 @@ P_N_RR = 23
 P_Z_G = 24
 N_PAR = 25
 
-# ---- planes of FastModel.plans (n_plans, 4, 181) and .foils (4, n_alpha) --------------------------
-T_CL, T_CD, T_ZCE, T_XCE = 0, 1, 2, 3
+# ---- planes of FastModel.plans (n_plans, 5, 181) and .foils (4, n_alpha) --------------------------
+T_CL, T_CD, T_ZCE, T_XCE, T_HEFF = 0, 1, 2, 3, 4
+N_PLAN_PLANES = 5
 F_K_CL, F_K_CDS, F_R_CL, F_R_CDS = 0, 1, 2, 3
 
 # ---- constants of the reference functions (frozen into the compiled code) -------------------------
@@ -143,8 +144,8 @@ _ALPHA_STEP = float(_model.ALPHA_STEP)
 _RIGHTING_STEP = float(_model.RIGHTING_STEP)
 _WINDAGE_CD = float(_model.WINDAGE_CD)
 _WINDAGE_SIDE = float(_model.WINDAGE_SIDE_FRACTION)
-_RIG_LO = math.radians(30.0)            # sails.effective_rig_height
-_RIG_HI = math.radians(90.0)
+_AERO_HEEL_C = float(_sails.ORC_AERO_HEEL_C)
+_AERO_HEEL_REF = float(_sails.ORC_AERO_HEEL_REF)
 _RE_MIN = float(hydro.RE_MIN)
 _V_Q_FLOOR = float(hydro.V_Q_FLOOR)
 _GAMMA_SLOPE = float(hydro.GAMMA_R_SLOPE)
@@ -161,7 +162,7 @@ class FastModel(NamedTuple):
     """One yacht flattened for the compiled kernels (see the module docstring)."""
 
     par: np.ndarray       #: (N_PAR,) scalars, indexed by the ``P_*`` constants
-    plans: np.ndarray     #: (n_plans, 4, 181) CL, CD, z_CE, x_CE of each plan on AWA_GRID
+    plans: np.ndarray     #: (n_plans, 5, 181) CL, CD, z_CE, x_CE, H_E of each plan on AWA_GRID
     plan_ak: np.ndarray   #: (n_plans, 2) reference area A_REF [m2] and K_q of each plan
     hull: np.ndarray      #: (2, n_v, n_phi) hull resistance [N] and effective span [m] tables
     foils: np.ndarray     #: (4, n_alpha) keel CL, keel CD_sep, rudder CL, rudder CD_sep on ALPHA_GRID
@@ -205,7 +206,7 @@ def pack(p: DynamicModel) -> FastModel:
     par[P_MASS], par[P_M_X], par[P_M_Y] = p.mass, p.m_x, p.m_y
     par[P_I_XX], par[P_I_ZZ] = p.i_xx, p.i_zz
     par[P_K_PP], par[P_N_RR], par[P_Z_G] = p.k_pp, p.n_rr, p.z_g
-    plans = _c(np.stack([m.plan_cl, m.plan_cd, m.plan_zce, m.plan_xce], axis=1))
+    plans = _c(np.stack([m.plan_cl, m.plan_cd, m.plan_zce, m.plan_xce, m.plan_heff], axis=1))
     plan_ak = _c(np.stack([m.plan_area, m.plan_kq], axis=1))
     hull = _c(np.stack([m.tab_r_hull, m.tab_te]))
     foils = _c(np.stack([m.tab_k_cl, m.tab_k_cds, m.tab_r_cl, m.tab_r_cds]))
@@ -313,8 +314,10 @@ def _loads(fm, u, v, phi, p, r, tws, twa, delta, reef, flat, twist, plan):
     x_ce = _plan_lookup(plans, plan, T_XCE, awa0)
     z_ce = z_opt * reef * (1.0 - twist)                                     # eq. (10)
     aws, awa = _apparent_wind(tws, ctwa, stwa, u, v + r * x_ce + p * z_ce)
-    # heeled apparent wind
-    s_e = math.sin(awa) * cphi
+    # heeled apparent wind at ORC's aerodynamic heel (sails.orc_aero_heel)
+    a_phi = abs(phi)
+    phi_up = min(a_phi, 0.5 * (a_phi + _AERO_HEEL_C * (a_phi / _AERO_HEEL_REF) ** 2))
+    s_e = math.sin(awa) * math.cos(phi_up)
     c_e = math.cos(awa)
     awa_e = math.atan2(s_e, c_e)
     h_e = math.sqrt(c_e * c_e + s_e * s_e)
@@ -323,16 +326,9 @@ def _loads(fm, u, v, phi, p, r, tws, twa, delta, reef, flat, twist, plan):
     cd_p = _plan_lookup(plans, plan, T_CD, awa_e)
     area = fm.plan_ak[plan, 0]
     kq = fm.plan_ak[plan, 1]
-    # effective rig height (smooth half-cosine)
     a_e = _abs_angle(awa_e)
-    srig = min(max((a_e - _RIG_LO) / (_RIG_HI - _RIG_LO), 0.0), 1.0)
-    if srig == 0.0:       # cos(0) = 1 and cos(pi) = -1 exactly: skip the cosine where it is clipped
-        k_rig = 1.05 + 0.05 * 1.0
-    elif srig == 1.0:
-        k_rig = 1.05 + 0.05 * -1.0
-    else:
-        k_rig = 1.05 + 0.05 * math.cos(_PI * srig)
-    h_eff = par[P_MAST_H] * k_rig * (1.0 - twist)
+    # effective rig height, the plan's ORC 2013 table (model.plan_effective_height)
+    h_eff = _plan_lookup(plans, plan, T_HEFF, awa_e) * (1.0 - twist)
     # trimmed coefficients, eqs. (8)-(9)
     r2 = reef * reef
     clr = reef * flat * cl_x
@@ -776,7 +772,9 @@ def _dummy_model() -> FastModel:
     """A tiny, physically meaningless FastModel with the types of a real one (for :func:`warmup`)."""
     par = np.ones(N_PAR)
     par[P_TWIST] = 0.0
-    return FastModel(par=par, plans=np.zeros((1, 4, _N_AWA)), plan_ak=np.ones((1, 2)), hull=np.ones((2, 3, 3)),
+    plans = np.zeros((1, N_PLAN_PLANES, _N_AWA))
+    plans[:, T_HEFF] = 1.0
+    return FastModel(par=par, plans=plans, plan_ak=np.ones((1, 2)), hull=np.ones((2, 3, 3)),
                      foils=np.zeros((4, 5)), righting=np.zeros(3))
 
 

@@ -43,7 +43,7 @@ import numpy as np
 from racelab.physics import hydro, sails
 from racelab.physics.constants import RHO_AIR, RHO_WATER
 from racelab.physics.model import (ALPHA_STEP, RIGHTING_STEP, YachtModel, hull_table_lookup, lerp_uniform,
-                                   plan_table_lookup, windage_drag_area)
+                                   plan_table_at, plan_table_weights, windage_drag_area)
 
 
 class Loads(NamedTuple):
@@ -138,16 +138,18 @@ def forces(m: YachtModel, *, u, v, phi, tws, twa, delta=0.0, p=0.0, r=0.0,
 
     # --- sails (paper section 6.2, eqs. 5-10) -------------------------------------------
     aws0, awa0 = sails.apparent_wind(tws, twa, u, v)
-    z_opt = plan_table_lookup(m.plan_zce, plan, awa0)
-    x_ce = plan_table_lookup(m.plan_xce, plan, awa0)
+    i0, w0 = plan_table_weights(awa0)               # one grid position for the tables read at awa0
+    z_opt = plan_table_at(m.plan_zce, plan, i0, w0)
+    x_ce = plan_table_at(m.plan_xce, plan, i0, w0)
     z_ce = sails.centre_of_effort_height(z_opt, reef, twist)              # eq. (10)
     # velocity of the centre of effort: yaw rate swings it sideways, roll rate sweeps it (omega x r)
     aws, awa = sails.apparent_wind(tws, twa, u, v + r * x_ce + p * z_ce)
-    aws_e, awa_e = sails.heeled_apparent_wind(aws, awa, phi)
-    cl_x = plan_table_lookup(m.plan_cl, plan, awa_e)                      # eqs. (5), (7)
-    cd_p = plan_table_lookup(m.plan_cd, plan, awa_e)                      # eqs. (6), (7)
+    aws_e, awa_e = sails.heeled_apparent_wind(aws, awa, sails.orc_aero_heel(phi))  # ORC's phi_up
+    ie, we = plan_table_weights(awa_e)              # ... and at awa_e
+    cl_x = plan_table_at(m.plan_cl, plan, ie, we)                         # eqs. (5), (7)
+    cd_p = plan_table_at(m.plan_cd, plan, ie, we)                         # eqs. (6), (7)
     area = m.plan_area[plan]
-    h_eff = sails.effective_rig_height(m.mast_height, awa_e) * (1.0 - twist)
+    h_eff = plan_table_at(m.plan_heff, plan, ie, we) * (1.0 - twist)      # ORC 2013 H_E (kheff)
     cl, cd = sails.trimmed_coefficients(cl_x, cd_p, reef, flat, m.plan_kq[plan], area, h_eff)  # (8), (9)
     q_a = 0.5 * RHO_AIR * aws_e**2
     lift = q_a * area * cl

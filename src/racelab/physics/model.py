@@ -83,6 +83,7 @@ class YachtModel:
     plan_cd: np.ndarray
     plan_zce: np.ndarray      # height of the plan's centre of effort [m]
     plan_xce: np.ndarray      # body lever of the plan's centre of effort, forward + [m]
+    plan_heff: np.ndarray     # effective rig height H_E of the induced drag, untwisted [m] (ORC 2013)
     plan_min_twa: np.ndarray  # (n_plans,) smallest TWA at which the VPP tries the plan [rad]
     mast_height: np.ndarray
     loa: np.ndarray
@@ -132,6 +133,19 @@ def windage_drag_area(awa, *, boa, loa, freeboard, cd=WINDAGE_CD):
     return cd * freeboard * (boa + WINDAGE_SIDE_FRACTION * s * s * (loa - boa))
 
 
+def plan_effective_height(rig, plan_sails) -> np.ndarray:
+    """Effective rig height H_E [m] of one sail plan on :data:`AWA_GRID` (ORC VPP 2013).
+
+    :func:`racelab.physics.sails.orc_effective_height`: the ORC kheff table times the rig's
+    ``span_correction`` for main + headsail plans, the constant ``spinnaker_height`` for a plan with a
+    sail set flying (:data:`racelab.physics.sails.FLYING_KINDS`), times ``mast_height``. The force
+    model multiplies it by (1 - twist) and the reef enters eq. (9) of the paper.
+    """
+    flying = any(s.kind in sails.FLYING_KINDS for s in plan_sails)
+    return sails.orc_effective_height(rig.mast_height, AWA_GRID, span_correction=rig.span_correction,
+                                      flying=flying, spinnaker_height=rig.spinnaker_height)
+
+
 def compile_yacht(y: Yacht) -> YachtModel:
     """Compile a :class:`Yacht` into a :class:`YachtModel` (floats and lookup tables)."""
     h, k, r, st, rig = y.hull, y.keel, y.rudder, y.stability, y.rig
@@ -141,7 +155,7 @@ def compile_yacht(y: Yacht) -> YachtModel:
     kz = h.tc if k.z_root is None else k.z_root
     rz = h.tc if r.z_root is None else r.z_root
 
-    names, areas, kqs, cls, cds, zces, xces = [], [], [], [], [], [], []
+    names, areas, kqs, cls, cds, zces, xces, heffs = [], [], [], [], [], [], [], []
     plan_min_twa = [max(PLAN_MIN_TWA[rig.sail(n).kind] for n in p.sails) for p in rig.plans]
     for plan in rig.plans:
         ss = [rig.sail(n) for n in plan.sails]
@@ -158,6 +172,7 @@ def compile_yacht(y: Yacht) -> YachtModel:
         cds.append(cdp)
         zces.append(z)
         xces.append(x)
+        heffs.append(plan_effective_height(rig, ss))
 
     freeboard = h.freeboard if h.freeboard is not None else 0.09 * h.lwl
 
@@ -204,19 +219,28 @@ def compile_yacht(y: Yacht) -> YachtModel:
         r_area=f(r.area), r_chord=f(r.mean_chord),
         r_x=f(lcb - r.x_fpp), r_depth=f(rz + CLR_SPAN_FRACTION * r.span), r_ff=f(_fin_form_factor(r.thickness)),
         plan_names=tuple(names), plan_min_twa=f(plan_min_twa), plan_area=f(areas), plan_kq=f(kqs), plan_cl=np.stack(cls),
-        plan_cd=np.stack(cds), plan_zce=np.stack(zces), plan_xce=np.stack(xces),
+        plan_cd=np.stack(cds), plan_zce=np.stack(zces), plan_xce=np.stack(xces), plan_heff=np.stack(heffs),
         mast_height=f(rig.mast_height),
         loa=f(h.length_overall),
         reef_min=f(rig.reef_min), flat_min=f(rig.flat_min), twist=f(rig.twist), **tables,
     )
 
 
-def plan_table_lookup(table: np.ndarray, plan: np.ndarray, awa: np.ndarray) -> np.ndarray:
-    """Linear interpolation of a (n_plans, 181) table at integer ``plan`` and angle ``|awa|`` [rad]."""
+def plan_table_weights(awa: np.ndarray):
+    """Node index and weight of angle ``|awa|`` [rad] on :data:`AWA_GRID` (for :func:`plan_table_at`)."""
     x = np.clip(np.abs(awa), 0.0, np.pi) / AWA_STEP
     i = np.minimum(x.astype(np.intp), AWA_GRID.size - 2)
-    w = x - i
+    return i, x - i
+
+
+def plan_table_at(table: np.ndarray, plan: np.ndarray, i: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """Linear interpolation of a (n_plans, 181) table at ``plan`` between nodes ``i`` and ``i + 1``."""
     return table[plan, i] * (1.0 - w) + table[plan, i + 1] * w
+
+
+def plan_table_lookup(table: np.ndarray, plan: np.ndarray, awa: np.ndarray) -> np.ndarray:
+    """Linear interpolation of a (n_plans, 181) table at integer ``plan`` and angle ``|awa|`` [rad]."""
+    return plan_table_at(table, plan, *plan_table_weights(awa))
 
 
 

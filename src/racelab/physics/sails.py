@@ -9,9 +9,10 @@ the centre of effort (eqs. 8-10).
 Pipeline for one time step (what :mod:`racelab.physics.forces` does)::
 
     aws, awa     = apparent_wind(tws, twa, u, v)                 # horizontal body frame
-    aws_e, awa_e = heeled_apparent_wind(aws, awa, phi)           # in the heeled sail plane
+    aws_e, awa_e = heeled_apparent_wind(aws, awa, orc_aero_heel(phi))   # in the heeled sail plane
     cl_i, cdp_i  = sail_coefficients(name_i, awa_e)              # per sail, table look-up
     cl_x, cd_p   = combine_sails(cl_i, cdp_i, areas)             # eqs. (5)-(7)
+    h_eff        = orc_effective_height(mast_height, awa_e, ...)  # ORC 2013 kheff / spinnaker height
     cl, cd       = trimmed_coefficients(cl_x, cd_p, r, f, kq, sum(areas), h_eff)   # eqs. (8)-(9)
     L, D         = q * sum(areas) * cl, q * sum(areas) * cd      # q = 0.5 rho_air aws_e^2
     fx, fn       = sail_force_components(L, D, awa_e)            # drive, heeling force
@@ -58,11 +59,16 @@ __all__ = [
     "effective_rig_height",
     "orc_kheff",
     "orc_fcdmult",
+    "FLYING_KINDS",
+    "orc_effective_span_correction",
+    "orc_spinnaker_height_ratio",
+    "orc_effective_height",
     "trimmed_coefficients",
     "centre_of_effort_height",
     "plan_centre_of_effort",
     "apparent_wind",
     "heeled_apparent_wind",
+    "orc_aero_heel",
     "sail_force_components",
     "wind_gradient",
 ]
@@ -632,6 +638,153 @@ def orc_kheff(awa):
     return float(k) if np.ndim(k) == 0 else k
 
 
+#: Sail kinds set flying (no stay): a plan holding one takes ORC's downwind effective height
+#: (:func:`orc_effective_height`); the same group as the loader's mutually exclusive flying sails.
+FLYING_KINDS = ("spinnaker", "asymmetric", "code0")
+
+
+def orc_effective_span_correction(roach, fractionality, overlap):
+    r"""ORC effective-span correction of the main + headsail plan (ORC VPP 2013 [1], section 5).
+
+    .. math::
+
+        c_{span} = 1.1 + 0.08\,(ROACH - 0.2)
+                   + 0.5\,(0.68 + 0.31\,FRACTIONALITY + 0.0075\,OVERLAP - 1.1)
+
+    Parameters
+    ----------
+    roach : float
+        Main roach :math:`A_{main} / (0.5 P E) - 1` [-].
+    fractionality : float
+        Foretriangle height over the main's hoist, :math:`I / (P + BAD)` [-] (1 = masthead rig).
+    overlap : float
+        Headsail overlap :math:`LPG / J` [-].
+
+    Returns
+    -------
+    span_correction : float
+        Factor :math:`c_{span}` [-] of :func:`orc_effective_height` (YD-41: 1.029).
+
+    Notes
+    -----
+    The formula of the ORC VPP Documentation 2013 [1] as transcribed in Python-VPP [2]
+    (``AeroMod._measure_sails``, ``eff_span_corr``); the overlap coefficient is 0.0075 there and
+    0.075 in ydeos_aerodynamics (``data/sails/orc_aero_aux_tables.csv`` header). racelab takes
+    0.0075: with 0.075 a 150 % genoa would add 0.05 to the span, more than the whole roach term.
+
+    References
+    ----------
+    .. [1] Offshore Racing Congress, "ORC VPP Documentation 2013," ORC, 2013.
+    .. [2] M. Lauber, "Python-VPP," https://github.com/marinlauber/Python-VPP (MIT), 2020,
+       ``src/AeroMod.py``.
+    """
+    return (1.1 + 0.08 * (roach - 0.2)
+            + 0.5 * (0.68 + 0.31 * fractionality + 0.0075 * overlap - 1.1))
+
+
+def orc_spinnaker_height_ratio(*, p, bad, i, hbi, ce=1.0):
+    r"""ORC downwind effective height over the masthead height (ORC VPP 2013 [1], section 5).
+
+    .. math::
+
+        \frac{H_{E,spi}}{H_{mast}} = \frac{t_f + HBI}{b}, \qquad
+        t_f = \left(0.16\,\frac{CE - 0.024}{P} + 0.94\right) P + BAD, \qquad
+        b = \max(P + BAD,\ I), \qquad H_{mast} = b + HBI
+
+    Parameters
+    ----------
+    p, bad : float
+        Main luff and boom height above the sheer [m].
+    i : float
+        Foretriangle height above the sheer [m].
+    hbi : float
+        Height of the sheer (base of I) above the waterline [m].
+    ce : float, default 1.0
+        ORC's main ``CE`` parameter of :math:`t_f` [-] (Python-VPP sets 1).
+
+    Returns
+    -------
+    ratio : float
+        :math:`H_{E,spi} / H_{mast}` [-] (YD-41: 1.054).
+
+    Notes
+    -----
+    ORC [1] takes the effective height of a plan with a spinnaker set as
+    :math:`H_{E,spi} = (b + HBI)\, r\, (t_f + HBI) / b`, independent of the apparent wind angle
+    (no kheff table), where :math:`t_f + HBI` (``heff_height_max_spi``) is the height of the top of
+    the main's effective span above the water; transcribed from Python-VPP [2]
+    (``AeroMod._heff``, ``heff_height_max_spi``). The reef :math:`r` enters racelab's eq. (9)
+    (:func:`trimmed_coefficients`), so the ratio here is that of the full plan.
+
+    References
+    ----------
+    .. [1] Offshore Racing Congress, "ORC VPP Documentation 2013," ORC, 2013.
+    .. [2] M. Lauber, "Python-VPP," https://github.com/marinlauber/Python-VPP (MIT), 2020,
+       ``src/AeroMod.py``.
+    """
+    tf = (0.16 * (ce - 0.024) / p + 0.94) * p + bad
+    b = max(p + bad, i)
+    return (tf + hbi) / b
+
+
+def orc_effective_height(mast_height, awa, *, span_correction, flying=False, spinnaker_height=1.0):
+    r"""Effective rig height :math:`H_E` of the induced-drag term, ORC VPP 2013 [1] (section 5).
+
+    .. math::
+
+        H_E = \begin{cases}
+            c_{span}\; k_{heff}(\min(|AWA|, 90^\circ))\; H_{mast} & \text{main + headsail} \\
+            k_{spi}\; H_{mast} & \text{a spinnaker set (any AWA)}
+        \end{cases}
+
+    Parameters
+    ----------
+    mast_height : float or ndarray
+        Masthead height above the waterline :math:`H_{mast}` [m] (ORC's :math:`b + HBI`).
+    awa : float or ndarray
+        Apparent wind angle [rad], either sign (racelab passes the heeled, effective angle).
+    span_correction : float
+        :math:`c_{span}` of :func:`orc_effective_span_correction` [-] (``Rig.span_correction``).
+    flying : bool, default False
+        True for a plan holding a sail set flying (:data:`FLYING_KINDS`: spinnaker, asymmetric,
+        code zero).
+    spinnaker_height : float, default 1.0
+        :math:`k_{spi} = H_{E,spi} / H_{mast}` of :func:`orc_spinnaker_height_ratio` [-]
+        (``Rig.spinnaker_height``).
+
+    Returns
+    -------
+    h_eff : float or ndarray
+        Effective rig height [m], shape of ``awa``.
+
+    Notes
+    -----
+    Replaces the paper's constant 1.10 falling to 1.00 at the beam reach
+    (:func:`effective_rig_height`, [2] text after eq. (9)) by ORC's finer model [1] as
+    transcribed in Python-VPP [3] (``AeroMod._heff``): upwind sails take the table
+    :data:`ORC_KHEFF` (1.16-1.22 at AWA 10-27 deg, below 1 past 40 deg, 0.80 from 70 deg; the
+    AWA is clipped to 90 deg) times the rig's span correction; with a spinnaker set the height is
+    the constant :math:`k_{spi} H_{mast}` (kheff does not apply). A code zero, set flying like a
+    spinnaker, takes the downwind branch too (racelab's choice: no built-in or imported yacht
+    carries one).
+
+    References
+    ----------
+    .. [1] Offshore Racing Congress, "ORC VPP Documentation 2013," ORC, 2013.
+    .. [2] "Including human performance in the dynamic
+       model of a sailing yacht: a MATLAB-Simulink based tool," section 6.2.
+    .. [3] M. Lauber, "Python-VPP," https://github.com/marinlauber/Python-VPP (MIT), 2020,
+       ``src/AeroMod.py``.
+    """
+    a = _abs_angle(awa)
+    if flying:
+        k = np.full(np.shape(a), float(spinnaker_height))
+    else:
+        k = span_correction * np.interp(np.minimum(a, 0.5 * _PI), ORC_KHEFF_AWA, ORC_KHEFF)
+    h = np.asarray(mast_height, dtype=float) * k
+    return float(h) if np.ndim(h) == 0 else h
+
+
 def orc_fcdmult(flat):
     """ORC parasite-drag multiplier fcdmult versus the trim parameter FLAT [-] (:data:`ORC_FCDMULT`).
 
@@ -678,7 +831,8 @@ def trimmed_coefficients(cl_x, cd_p, reef, flat, kq, area_ref, h_eff):
     area_ref : float or ndarray
         Reference area :math:`A_{REF} = \sum A_i` of the unreefed plan [m2].
     h_eff : float or ndarray
-        Effective rig height :math:`H_E` [m] (:func:`effective_rig_height`).
+        Effective rig height :math:`H_E` [m] (:func:`orc_effective_height`; the paper's
+        :func:`effective_rig_height`).
 
     Returns
     -------
@@ -869,6 +1023,51 @@ def apparent_wind(tws, twa, u, v):
     return aws, awa
 
 
+#: Constants of ORC's aerodynamic heel (:func:`orc_aero_heel`) [rad].
+ORC_AERO_HEEL_C = math.radians(10.0)
+ORC_AERO_HEEL_REF = math.radians(30.0)
+
+
+def orc_aero_heel(phi):
+    r"""Heel angle the ORC VPP uses for the apparent wind in the heeled sail plane ("phi_up").
+
+    .. math::
+
+        \phi_{up} = \min\left(\tfrac12\left(|\phi| + 10^\circ \left(\frac{|\phi|}{30^\circ}\right)^2\right),\ |\phi|\right)
+
+    Parameters
+    ----------
+    phi : float or ndarray
+        Heel angle [rad], either sign.
+
+    Returns
+    -------
+    phi_up : float or ndarray
+        Heel for :func:`heeled_apparent_wind` [rad], in [0, |phi|]: half the heel when small,
+        20 deg at 30 deg, equal to the heel at 90 deg (and beyond, where the min holds it).
+
+    Notes
+    -----
+    The ORC VPP [1] reads its sail tables and the dynamic pressure at the apparent wind corrected
+    for heel with this reduced heel, not the geometric one (eq. (5.51) of its documentation as
+    cited by Python-VPP [2], ``AeroMod.phi_up``; the reference copy
+    ``shared/data/sails/orc_aero_aux_tables.csv`` abbreviates it as "10*(phi/30)^2 deg", the
+    second term). The geometric heel still projects the side force (``Y_S = F_n cos(phi)``) and
+    places the centre of effort. The min only matters past 90 deg (a knocked-down boat), where the
+    formula would exceed the heel. Measured effect (docs/vpp-validation.md): YD-41 mean |error|
+    0.385 -> 0.358 kn, ORC beat VMG bias -2.0 -> -1.3 %.
+
+    References
+    ----------
+    .. [1] Offshore Racing Congress, "ORC VPP Documentation 2013," ORC, 2013.
+    .. [2] M. Lauber, "Python-VPP," https://github.com/marinlauber/Python-VPP (MIT), 2020,
+       ``src/AeroMod.py``.
+    """
+    a = np.abs(np.asarray(phi, dtype=float))
+    up = np.minimum(a, 0.5 * (a + ORC_AERO_HEEL_C * (a / ORC_AERO_HEEL_REF) ** 2))
+    return float(up) if np.ndim(up) == 0 else up
+
+
 def heeled_apparent_wind(aws, awa, phi):
     r"""Apparent wind in the heeled sail plane (effective AWS and AWA), MODEL.md section 4.
 
@@ -900,8 +1099,9 @@ def heeled_apparent_wind(aws, awa, phi):
     Heeling rotates the mast by :math:`\phi` about the x axis. The horizontal apparent wind has a
     component :math:`AWS \cos AWA` along x and :math:`AWS \sin AWA` across; of the latter only
     :math:`AWS \sin AWA \cos\phi` lies in the heeled section plane, the rest runs along the mast
-    and does not load the sails. The atan2 form is valid for all :math:`|AWA| \le \pi`. ORC's
-    "phi_up" correction [1] is an alternative (used there only to look up the tables).
+    and does not load the sails. The atan2 form is valid for all :math:`|AWA| \le \pi`. The force
+    model (:mod:`racelab.physics.forces`) passes ORC's reduced heel "phi_up" [1]
+    (:func:`orc_aero_heel`), not the geometric heel.
 
     References
     ----------

@@ -285,8 +285,15 @@ class SailPlan:
 class Rig:
     """Rig: mast height, sails, sail plans and the crew's trim limits.
 
-    ``mast_height`` is the masthead height above the waterline [m]; the effective rig height of the
-    induced-drag term is 1.10 of it upwind falling to 1.00 on a beam reach (paper section 6.2).
+    ``mast_height`` is the masthead height above the waterline [m]. The effective rig height of the
+    induced-drag term follows the ORC VPP 2013 (:func:`racelab.physics.sails.orc_effective_height`):
+    ``span_correction`` x kheff(AWA) x ``mast_height`` for main + headsail plans, and
+    ``spinnaker_height`` x ``mast_height`` for plans with a sail set flying. ``span_correction`` is
+    ORC's effective-span correction (:func:`~racelab.physics.sails.orc_effective_span_correction`
+    of roach, I/(P + BAD) and LPG/J); the default 1.03 is that formula for roach 0.2, a 7/8 rig
+    and a non-overlapping jib (YD-41 1.029, J/70 1.031). ``spinnaker_height`` is ORC's downwind
+    ratio (:func:`~racelab.physics.sails.orc_spinnaker_height_ratio`); default 1.0, a kite hoisted
+    to the masthead (built-in yachts 0.98-1.05).
     ``reef_min`` / ``flat_min`` bound the VPP's and tailers' trim (reef r, flat f in (0, 1]);
     ``twist`` is the default twist t in [0, 1) (paper eq. 10).
     """
@@ -297,6 +304,8 @@ class Rig:
     reef_min: float = 0.6
     flat_min: float = 0.4
     twist: float = 0.0
+    span_correction: float = 1.03
+    spinnaker_height: float = 1.0
 
     def __post_init__(self):
         check_range("mast_height", self.mast_height, 1.0, 120.0, unit="m")
@@ -315,6 +324,8 @@ class Rig:
         check_range("reef_min", self.reef_min, 0.1, 1.0)
         check_range("flat_min", self.flat_min, 0.1, 1.0)
         check_range("twist", self.twist, 0.0, 1.0, hi_open=True)
+        check_range("span_correction", self.span_correction, 0.5, 1.5)
+        check_range("spinnaker_height", self.spinnaker_height, 0.5, 1.5)
 
     def sail(self, name: str) -> Sail:
         for s in self.sails:

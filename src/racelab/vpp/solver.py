@@ -39,7 +39,7 @@ import numpy as np
 
 from racelab.physics.constants import G
 from racelab.physics.forces import forces
-from racelab.physics.model import YachtModel
+from racelab.physics.model import ALPHA_GRID, YachtModel
 
 # state indices of the VPP unknowns
 IU, IV, IPHI, IDELTA = 0, 1, 2, 3
@@ -223,20 +223,36 @@ class TrimResult(NamedTuple):
 HEEL_PENALTY = 200.0
 
 
-def _objective(eq: Equilibrium, max_heel: float):
+def keel_stall_angle(m: YachtModel) -> float:
+    """Angle of attack of the keel's maximum lift, from its lift table [rad] (positive branch)."""
+    pos = ALPHA_GRID >= 0.0
+    return float(ALPHA_GRID[pos][np.argmax(np.asarray(m.tab_k_cl)[pos])])
+
+
+def _objective(eq: Equilibrium, limits):
+    """Speed minus the heel penalty; -inf where not converged or where the keel is stalled.
+
+    ``limits`` = (max_heel, keel stall angle) [rad]. A state whose keel works past its stall angle
+    (angle of attack atan2(-v cos(phi), u), as in :func:`racelab.physics.forces.forces`) is not a
+    sailing state: Newton can land there from a poor start, crabbing at 30+ deg of leeway with the
+    rudder hard over at a third of the speed, heeled so little that it passed for a light-air point.
+    """
+    max_heel, stall = limits
     u = eq.x[..., IU]
     over = np.maximum(np.abs(eq.x[..., IPHI]) - max_heel, 0.0)
-    return np.where(eq.converged, u - HEEL_PENALTY * over, -np.inf)
+    alpha_k = np.arctan2(-eq.x[..., IV] * np.cos(eq.x[..., IPHI]), u)
+    sailable = eq.converged & (np.abs(alpha_k) <= stall)
+    return np.where(sailable, u - HEEL_PENALTY * over, -np.inf)
 
 
-def _golden(m, lo, hi, solve, max_heel, n_iter):
+def _golden(m, lo, hi, solve, limits, n_iter):
     """Vectorised golden-section maximisation of speed over one trim variable in [lo, hi]."""
     a, b = lo.copy(), hi.copy()
     c = b - _GOLD * (b - a)
     d = a + _GOLD * (b - a)
     ec, ed = solve(c, None), None
     ed = solve(d, ec.x)
-    fc, fd = _objective(ec, max_heel), _objective(ed, max_heel)
+    fc, fd = _objective(ec, limits), _objective(ed, limits)
     for _ in range(n_iter):
         left = fc >= fd              # maximum in [a, d]
         b = np.where(left, d, b)
@@ -245,7 +261,7 @@ def _golden(m, lo, hi, solve, max_heel, n_iter):
         new = np.where(left, b - _GOLD * (b - a), a + _GOLD * (b - a))
         xs = np.where(left[..., None], ec.x, ed.x)
         en = solve(new, xs)
-        fn = _objective(en, max_heel)
+        fn = _objective(en, limits)
         # shift
         d_new = np.where(left, c, new)
         c_new = np.where(left, new, d)
@@ -275,7 +291,8 @@ def optimise_trim(m: YachtModel, *, tws, twa, max_heel: float = np.deg2rad(30.0)
     flat. Heel beyond ``max_heel`` is penalised by :data:`HEEL_PENALTY`. In light air (full-sail heel
     below ``light_heel``) full power is taken as optimal: depowering there costs drive and saves
     little drag (tested). The fastest plan wins at each condition; plans whose sails do not draw at
-    that angle (:data:`racelab.physics.model.PLAN_MIN_TWA`) are not tried. ``wind_ref`` says whether
+    that angle (:data:`racelab.physics.model.PLAN_MIN_TWA`) are not tried. A state with the keel past
+    its stall angle (:func:`keel_stall_angle`) is not sailable and never wins (see ``_objective``). ``wind_ref`` says whether
     ``twa`` is measured from the heading (default; what the crew's trim tables use) or from the
     course through the water (the polar's convention, see the module docstring).
     """
@@ -290,13 +307,14 @@ def optimise_trim(m: YachtModel, *, tws, twa, max_heel: float = np.deg2rad(30.0)
     valid = np.abs(A) >= np.asarray(m.plan_min_twa).reshape(P.shape) - 1e-9
     fmin, rmin = float(m.flat_min), float(m.reef_min)
 
+    limits = (max_heel, keel_stall_angle(m))
     full = solve_equilibrium(m, tws=T, twa=A, plan=P, wind_ref=wind_ref)
-    obj_best = np.where(valid, _objective(full, max_heel), -np.inf)
+    obj_best = np.where(valid, _objective(full, limits), -np.inf)
     x_best = full.x.copy()
     conv = full.converged & valid
     flat = np.ones(T.shape)
     reef = np.ones(T.shape)
-    need = valid & (~full.converged | (np.abs(full.x[..., IPHI]) > light_heel))
+    need = valid & (~np.isfinite(obj_best) | (np.abs(full.x[..., IPHI]) > light_heel))
     if need.any():
         idx = np.nonzero(need)
         t_, a_, p_ = T[idx], A[idx], PP[idx]
@@ -309,7 +327,7 @@ def optimise_trim(m: YachtModel, *, tws, twa, max_heel: float = np.deg2rad(30.0)
         FG, RG = [g.reshape(-1, 1) for g in np.meshgrid(fl, rl, indexing="ij")]
         eg = solve_equilibrium(m, tws=t_[None], twa=a_[None], plan=p_[None], flat=FG, reef=RG, max_iter=30,
                                wind_ref=wind_ref)
-        og = _objective(eg, max_heel)                           # (n_grid, n)
+        og = _objective(eg, limits)                           # (n_grid, n)
         kbest = np.argmax(og, axis=0)
         cols = np.arange(n)
         f0, r0 = FG[kbest, 0], RG[kbest, 0]
@@ -322,9 +340,9 @@ def optimise_trim(m: YachtModel, *, tws, twa, max_heel: float = np.deg2rad(30.0)
             return solve_equilibrium(m, tws=t_, twa=a_, plan=p_, reef=r0, flat=f,
                                      x0=xg if xs is None else xs, max_iter=15, wind_ref=wind_ref)
 
-        f1, x1 = _golden(m, np.maximum(f0 - df, fmin), np.minimum(f0 + df, 1.0), solve_f, max_heel, n_iter)
+        f1, x1 = _golden(m, np.maximum(f0 - df, fmin), np.minimum(f0 + df, 1.0), solve_f, limits, n_iter)
         e1 = solve_f(f1, x1)
-        o1 = _objective(e1, max_heel)
+        o1 = _objective(e1, limits)
         keep1 = o1 >= og_best
         f_opt = np.where(keep1, f1, f0)
         x_opt = np.where(keep1[:, None], e1.x, xg)
@@ -335,9 +353,9 @@ def optimise_trim(m: YachtModel, *, tws, twa, max_heel: float = np.deg2rad(30.0)
                 return solve_equilibrium(m, tws=t_, twa=a_, plan=p_, reef=r, flat=f_opt,
                                          x0=x_opt if xs is None else xs, max_iter=15, wind_ref=wind_ref)
 
-            r2, x2 = _golden(m, np.maximum(r0 - dr, rmin), np.minimum(r0 + dr, 1.0), solve_r, max_heel, n_iter)
+            r2, x2 = _golden(m, np.maximum(r0 - dr, rmin), np.minimum(r0 + dr, 1.0), solve_r, limits, n_iter)
             e2 = solve_r(r2, x2)
-            o2 = _objective(e2, max_heel)
+            o2 = _objective(e2, limits)
             keep2 = o2 > o_opt
             r_opt = np.where(keep2, r2, r_opt)
             x_opt = np.where(keep2[:, None], e2.x, x_opt)

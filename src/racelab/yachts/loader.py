@@ -80,7 +80,7 @@ _COMPATIBLE_KINDS = {
 
 _TOP_KEYS = ("name", "title", "source", "hull", "keel", "rudder", "stability", "rig", "inertia")
 _REQUIRED_TABLES = ("hull", "keel", "rudder", "stability", "rig")
-_RIG_SCALARS = ("mast_height", "reef_min", "flat_min", "twist")
+_RIG_SCALARS = ("mast_height", "reef_min", "flat_min", "twist", "span_correction", "spinnaker_height")
 
 
 @dataclasses.dataclass(frozen=True, slots=True)

@@ -44,6 +44,7 @@ import numpy as np
 
 from racelab.errors import ConfigError
 from racelab.physics.constants import RHO_WATER
+from racelab.physics.sails import orc_effective_span_correction, orc_spinnaker_height_ratio
 from racelab.physics.yacht import Foil, Hull, Rig, Sail, SailPlan, Stability, Yacht
 
 __all__ = [
@@ -828,7 +829,12 @@ def yacht_from_orc(record: dict, *, name: str | None = None) -> Yacht:
         sails.append(Sail(name="asym", kind="asymmetric", area=est.asym_area, z_ce=f + 0.55 * hoist,
                           x_ce_fpp=rig.x_mast - 0.6 * rig.j, coefficients=coeffs))
         plans.append(SailPlan(name="downwind_asym", sails=("main", "asym")))
-    rig_obj = Rig(mast_height=rig.mast_height_wl, sails=tuple(sails), plans=tuple(plans))
+    # ORC 2013 effective heights of the induced drag (physics.sails.orc_effective_height) from the
+    # estimated rig: roach = A_M / (0.5 P E) - 1 = MAIN_ROACH_FACTOR - 1, the sheer as base of I
+    span = orc_effective_span_correction(MAIN_ROACH_FACTOR - 1.0, rig.i / (rig.p + rig.bad), rig.overlap)
+    k_spi = orc_spinnaker_height_ratio(p=rig.p, bad=rig.bad, i=rig.i, hbi=f)
+    rig_obj = Rig(mast_height=rig.mast_height_wl, sails=tuple(sails), plans=tuple(plans),
+                  span_correction=float(span), spinnaker_height=float(k_spi))
 
     b = record.get("boat", {})
     boat_name = str(record.get("name") or "").strip()
