@@ -12,7 +12,9 @@ from racelab.course import lead, leverage
 from racelab.errors import ConfigError
 from racelab.physics.dynamics import S
 from racelab.sim.fleet import fleet_scenario, run_fleet
-from racelab.sim.interact import InteractionParams, closest_approach, pair_metrics
+from racelab.sim.interact import (InteractionParams, _capsule_bound, _place, closest_approach, collisions,
+                                  hull_outline, pair_metrics, polygon_clearance)
+from racelab.sim.loop import RaceLog
 from racelab.sim.race import initial_state
 from racelab.sim.scenario import load_scenario
 
@@ -94,30 +96,186 @@ def test_blanketing_fades_beyond_the_wake():
                                   run_fleet(sc, interactions=SHADOW_ONLY).log.states)
 
 
-def _min_racing_distance(r):
-    st, t, fin = r.log.states, r.log.t, np.nan_to_num(r.log.finished, nan=np.inf)
-    n = st.shape[1]
-    best = np.inf
-    for a in range(n):
-        for b in range(a + 1, n):
-            m = t <= min(fin[a], fin[b])
-            d = np.hypot(st[m, a, 0] - st[m, b, 0], st[m, a, 1] - st[m, b, 1])
-            best = min(best, float(d.min()))
-    return best
+# ---- collisions: hull outlines and hull-to-hull clearance ------------------------------------------
+
+def _box(x, y, psi, length=10.0, beam=2.0):
+    return _place(hull_outline(length, beam, "rectangle"), np.array([x]), np.array([y]), np.array([psi]))
 
 
-@pytest.fixture(scope="module")
-def fleet20():
-    sc = fleet_scenario(20, spacing=80.0, t_max=3600.0)
+@pytest.mark.parametrize("dx, dy, psi_b, expected", [
+    (3.0, 0.0, 0.0, 1.0),            # side by side, 1 m apart (beam 2 m)
+    (2.0, 0.0, 0.0, 0.0),            # touching along the sides
+    (1.5, 0.0, 0.0, -0.5),           # overlapping by 0.5 m across: minus the penetration depth
+    (0.0, 12.0, 0.0, 2.0),           # bow to stern, 2 m apart (length 10 m)
+    (0.0, 9.0, 0.0, -1.0),           # bow inside the other's stern by 1 m
+    (7.0, 0.0, math.pi / 2, 1.0),    # B turned across A's beam: its end 1 m off A's side
+    (6.0, 0.0, math.pi / 2, 0.0),    # ... touching
+    (1.0 + 5.0 + 1.0, 0.0, math.pi / 2, 1.0),
+])
+def test_clearance_of_constructed_rectangles(dx, dy, psi_b, expected):
+    """Rectangles 10 m x 2 m (x east, y north, heading north = bow along +y)."""
+    c = polygon_clearance(_box(0.0, 0.0, 0.0), _box(dx, dy, psi_b))
+    assert float(c[0]) == pytest.approx(expected, abs=1e-9)
+    # symmetric in the pair
+    assert float(polygon_clearance(_box(dx, dy, psi_b), _box(0.0, 0.0, 0.0))[0]) == pytest.approx(expected, abs=1e-9)
+
+
+def test_clearance_of_a_rotated_corner():
+    """A square of side 2 turned 45 deg, its corner sqrt(2) from its centre, 0.5 m off a flat side."""
+    a = _box(0.0, 0.0, 0.0, 2.0, 2.0)
+    d = 1.0 + math.sqrt(2.0) + 0.5
+    assert float(polygon_clearance(a, _box(d, 0.0, math.pi / 4, 2.0, 2.0))[0]) == pytest.approx(0.5, abs=1e-9)
+    # corner to corner (both turned 45 deg): the gap between the corners
+    b = _box(0.0, 0.0, math.pi / 4, 2.0, 2.0)
+    d = 2.0 * math.sqrt(2.0) + 0.3
+    assert float(polygon_clearance(b, _box(d, 0.0, math.pi / 4, 2.0, 2.0))[0]) == pytest.approx(0.3, abs=1e-9)
+
+
+def test_hull_outline_lies_in_its_box_and_is_convex():
+    L, B = 24.5, 4.5
+    o = hull_outline(L, B)
+    assert o[:, 0].max() == pytest.approx(L / 2) and o[:, 0].min() == pytest.approx(-L / 2)
+    assert np.abs(o[:, 1]).max() == pytest.approx(B / 2)
+    np.testing.assert_allclose(np.sort(o[:, 1]), np.sort(-o[:, 1]), atol=1e-12)        # symmetric
+    e = np.roll(o, -1, axis=0) - o
+    cross = e[:, 0] * np.roll(e, -1, axis=0)[:, 1] - e[:, 1] * np.roll(e, -1, axis=0)[:, 0]
+    assert np.all(cross <= 1e-12) or np.all(cross >= -1e-12)                              # convex
+    # pointed bow: two hulls bow to bow, 0.5 m apart, and bows side by side miss by the taper
+    h = _place(o, np.array([0.0]), np.array([0.0]), np.array([0.0]))
+    g = _place(o, np.array([0.0]), np.array([L + 0.5]), np.array([math.pi]))
+    assert float(polygon_clearance(h, g)[0]) == pytest.approx(0.5, abs=1e-9)
+    with pytest.raises(ConfigError):
+        hull_outline(L, B, "ellipse")
+
+
+def test_capsule_bound_is_a_lower_bound():
+    """The sweep test's capsule contains the outline: its distance never exceeds the hulls' clearance."""
+    rng = np.random.default_rng(3)
+    m = 4000
+    xa = np.column_stack([np.zeros(m), np.zeros(m), rng.uniform(-np.pi, np.pi, m)])
+    xb = np.column_stack([rng.uniform(-40, 40, m), rng.uniform(-40, 40, m), rng.uniform(-np.pi, np.pi, m)])
+    for shape in ("hull", "rectangle"):
+        o = hull_outline(24.5, 4.5, shape)
+        c = polygon_clearance(_place(o, xa[:, 0], xa[:, 1], xa[:, 2]), _place(o, xb[:, 0], xb[:, 1], xb[:, 2]))
+        lb = _capsule_bound(o, o, xa, xb)
+        assert np.all(lb[c > 0] <= c[c > 0] + 1e-9)
+        assert np.all(lb[c <= 0] <= 1e-9)
+        assert (c < 0).any() and (c > 0).any()
+
+
+def _log(tracks, events=()):
+    """A RaceLog of boats on given tracks: tracks (T, N, 3) of x, y, heading; states padded with zeros."""
+    tr = np.asarray(tracks, float)
+    n_t, n = tr.shape[:2]
+    st = np.zeros((n_t, n, 8))
+    st[..., :3] = tr
+    z = np.zeros((n_t, n))
+    return RaceLog(t=np.arange(n_t) * 0.2, states=st, controls={}, aws=z, awa=z, tws=z, twd=z,
+                   events=list(events), finished=np.full(n, np.nan), status=["racing"] * n)
+
+
+def test_collisions_of_constructed_tracks():
+    """Three 10 m x 2 m boats: A and B sail through each other head on; C sails parallel to A, 5 m off."""
+    t = np.arange(0, 101) * 0.2                       # 20 s
+    a = np.column_stack([np.zeros_like(t), 2.0 * t, np.zeros_like(t)])              # north at 2 m/s
+    b = np.column_stack([np.zeros_like(t), 60.0 - 2.0 * t, np.full_like(t, math.pi)])  # south, meets A at t = 15 s
+    c = np.column_stack([np.full_like(t, 5.0), 2.0 * t, np.zeros_like(t)])
+    boats = [(10.0, 2.0)] * 3
+    log = _log(np.stack([a, b, c], axis=1))
+    r = collisions(log, boats, shape="rectangle", near_miss=0.4)
+    tab = r.table()
+    assert tab["boat_a"] == ["0", "0", "1"] and tab["boat_b"] == ["1", "2", "2"]
+    # A-B: head on, right through each other: at the deepest (centres together) the shortest way apart is
+    # sideways by a beam
+    assert r.overlap[0] and r.clearance[0] == pytest.approx(-2.0) and 12.5 < r.t_clearance[0] < 17.5
+    assert r.distance[0] == pytest.approx(0.0, abs=1e-9) and r.t_distance[0] == pytest.approx(15.0)
+    # overlapping while the centres are closer than a length: 20 m of relative track at 4 m/s -> 5 s (+- a row)
+    assert abs(r.overlap_s[0] - 5.0) <= 0.2 + 1e-9
+    # A-C: parallel, 5 m between centres: 3 m between the hulls, all race long
+    assert not r.overlap[1] and r.clearance[1] == pytest.approx(3.0) and r.near_miss[1]
+    assert r.encounter.all() and r.n_overlaps == 1 and r.n_encounters == 3      # B passes C 3 m off
+    assert r.clearance[2] == pytest.approx(3.0) and r.n_near_misses == 2
+    assert r.min_clearance == pytest.approx(-2.0)
+    # A finishes at 10 s, before B reaches it: a frozen boat is not a collision
+    fin = _log(np.stack([a, b, c], axis=1), events=[(10.0, 0, "race", "finish", "", {"t": 10.0})])
+    r2 = collisions(fin, boats, shape="rectangle")
+    assert not r2.overlap[0] and r2.clearance[0] == pytest.approx(60.0 - 4.0 * 10.0 - 10.0)
+    # the pointed hull: A-C side by side are 5 - 2 = 3 m apart at the widest station too
+    assert collisions(log, boats).clearance[1] == pytest.approx(3.0)
+
+
+def test_collisions_pruning_is_exact():
+    """The capsule-bounded search finds the minimum an evaluation of every row finds."""
+    rng = np.random.default_rng(7)
+    n_t, n = 400, 4
+    tr = np.zeros((n_t, n, 3))
+    for k in range(n):          # random wandering tracks in a 120 m box
+        h = np.cumsum(rng.normal(0, 0.08, n_t)) + rng.uniform(-np.pi, np.pi)
+        tr[:, k, 0] = rng.uniform(-60, 60) + np.cumsum(3.0 * 0.2 * np.sin(h))
+        tr[:, k, 1] = rng.uniform(-60, 60) + np.cumsum(3.0 * 0.2 * np.cos(h))
+        tr[:, k, 2] = h
+    log = _log(tr)
+    r = collisions(log, [(24.5, 4.5)] * n)
+    o = hull_outline(24.5, 4.5)
+    for k, (a, b) in enumerate(r.pairs):
+        c = polygon_clearance(_place(o, tr[:, a, 0], tr[:, a, 1], tr[:, a, 2]),
+                              _place(o, tr[:, b, 0], tr[:, b, 1], tr[:, b, 2]))
+        assert r.clearance[k] == pytest.approx(c.min(), abs=1e-9)
+        assert r.overlap_s[k] == pytest.approx(0.2 * np.count_nonzero(c < 0))
+
+
+def test_collisions_need_the_boats_of_a_log():
+    log = _log(np.zeros((3, 2, 3)))
+    with pytest.raises(ConfigError):
+        collisions(log)
+    with pytest.raises(ConfigError):
+        collisions(log, [(10.0, 2.0)])
+
+
+def both_tacks(sc, every: int = 2):
+    """Every ``every``-th boat of a fleet starts on port: port/starboard crossings from the gun."""
+    boats = tuple(dataclasses.replace(b, tack="port" if k % every == 1 else "starboard")
+                  for k, b in enumerate(sc.boats))
+    return dataclasses.replace(sc, boats=boats, name=sc.name + "-both-tacks")
+
+
+def port_starboard_decisions(r):
+    """The crossing decisions (hold / cross_tack / duck naming the other boat) taken while the two boats
+    were on opposite tacks, from the recorded events and states."""
+    st, twd, t = r.log.states, r.log.twd, r.log.t
+    out = []
+    for e in r.events:
+        if e[2] == "navigator" and e[3] in ("hold", "cross_tack", "duck") and "other" in e[5]:
+            k = min(int(round(e[0] / (t[1] - t[0]))), t.size - 1)
+            a, b = e[1], int(e[5]["other"])
+            twa = np.mod(twd[k, [a, b]] - st[k, [a, b], S.PSI] + np.pi, 2 * np.pi) - np.pi
+            if twa[0] * twa[1] < 0:
+                out.append(e)
+    return out
+
+
+#: the 20-boat test fleets: test case 1's course, all on starboard 80 m apart (the benchmark fleet) and
+#: alternately on port and starboard 60 m apart (neighbours converge from the first second)
+FLEETS = {"starboard-80m": lambda: fleet_scenario(20, spacing=80.0, t_max=3600.0),
+          "both-tacks-60m": lambda: both_tacks(fleet_scenario(20, spacing=60.0, t_max=3600.0))}
+
+
+@pytest.fixture(scope="module", params=sorted(FLEETS))
+def fleet20(request):
+    sc = FLEETS[request.param]()
     return sc, run_fleet(sc)
 
 
 def test_twenty_boats_never_collide(fleet20):
-    """Port/starboard crossings are resolved: no two racing boats come within a boat length."""
+    """Port/starboard crossings (and same-tack meetings) are resolved: no two racing hulls overlap, even as
+    LOA x BOA boxes, in a race where many pairs meet within three lengths and cross on opposite tacks."""
     sc, r = fleet20
-    loa = sc.boats[0].yacht.hull.length_overall
     assert all(b["status"] == "finished" for b in r.boats)
-    assert _min_racing_distance(r) > loa
+    c = collisions(r)
+    assert c.n_encounters >= 10                       # not vacuous: pairs do meet
+    assert len(port_starboard_decisions(r)) >= 20     # ... and cross on opposite tacks
+    assert c.n_overlaps == 0 and c.min_clearance > 0.0, c.worst(3)
+    assert collisions(r, shape="rectangle").n_overlaps == 0
 
 
 def test_twenty_boats_interaction_events(fleet20):
@@ -131,8 +289,9 @@ def test_twenty_boats_interaction_events(fleet20):
             assert 0 <= e[5]["other"] < 20 and int(e[5]["other"]) != e[1]
 
 
-def test_without_crossing_rules_boats_do_meet(fleet20):
-    """The collision test can fail: with the crossing rules off the same fleet gets much closer."""
-    sc, r = fleet20
-    off = run_fleet(sc, interactions=dataclasses.replace(InteractionParams(), crossings=False))
-    assert _min_racing_distance(off) < 0.5 * _min_racing_distance(r)
+def test_without_crossing_rules_boats_do_collide():
+    """The collision test can fail: with the crossing rules off the both-tacks fleet collides."""
+    sc = FLEETS["both-tacks-60m"]()
+    off = run_fleet(dataclasses.replace(sc, t_max=600.0),
+                    interactions=dataclasses.replace(InteractionParams(), crossings=False))
+    assert collisions(off).n_overlaps > 0

@@ -16,7 +16,14 @@ its own tacks and records each as an event (``who='navigator'``):
     starboard boat at ``(1 + duck_clearance) * clearance`` boat lengths or more (a velocity-obstacle
     search at its present speed), between close-hauled (|TWA| 40 deg) and ``max_duck_twa``; with
     several conflicts the largest such turn. It comes back to its AWA setpoint once the crossings
-    are behind it. (Mostly a bear-away behind the starboard boat; head-on it may luff instead.)
+    are behind it. (Mostly a bear-away behind the starboard boat; head-on it may luff instead.) The
+    same search resolves same-tack meetings (RRS 11, 12: the windward boat -- the one on the other's
+    windward side -- luffs, the boat clear astern keeps clear either way) and keeps clear of a boat
+    that is tacking (RRS 13). A turn may not sweep the hull into a boat within two lengths (the stern
+    swings out in a bear-away), and a ducking boat keeps passing each boat on the side it chose.
+    RRS 14: a stand-on boat that the give-way boat is about to hit (closest approach under
+    ``D_LAST`` boat lengths within ``T_LAST`` s) also turns, away from the give-way boat's new course,
+    and records it as its ``duck``.
 ``clear_air_tack``
     A boat that has sailed ``clear_air_time`` in a wind shadow (:mod:`racelab.wind.shadow`) of
     strength >= ``clear_air_threshold`` cast by a boat ahead on the same tack tacks away (gated by
@@ -26,14 +33,20 @@ its own tacks and records each as an event (``who='navigator'``):
     across the wind by more than two boat lengths tacks to stay between it and the mark (Philpott
     et al.'s covering, as a rule rather than a weighting factor).
 
-Crossing detection: for two boats on opposite tacks, both upwind (|TWA| < 90 deg), the closest
-point of approach along their current earth velocities,
+Crossing detection: for two boats on opposite tacks (on any point of sail: RRS 10; an overstood boat
+sailing back down to the line meets boats still beating), the closest point of approach along their
+current earth velocities,
 
 .. math::  t^* = -\frac{\mathbf r\cdot\mathbf w}{|\mathbf w|^2},\qquad d^* = |\mathbf r + \mathbf w t^*|,
 
 (:math:`\mathbf r` relative position, :math:`\mathbf w` relative velocity) is a conflict when
 :math:`0 < t^* <` ``horizon`` and :math:`d^* <` ``clearance`` boat lengths. A boat already
 ducking keeps its conflict until :math:`t^* \le 0` (hysteresis: the duck itself opens :math:`d^*`).
+
+Collisions (:func:`collisions`): each hull is its outline (:func:`hull_outline`: LOA x BOA, a pointed
+bow and a transom, or the LOA x BOA box) at the logged position and heading; two hulls collide when
+the outlines overlap (:func:`polygon_clearance` < 0). ``collisions(result)`` gives, per pair, the
+smallest hull-to-hull clearance while both race, the time overlapped, near misses and encounters.
 
 Lead and Leverage of every pair (:func:`pair_metrics`) are :func:`racelab.course.lead` and
 :func:`racelab.course.leverage` for all pairs at once, on the live states (``on_step`` receives
@@ -54,7 +67,8 @@ from racelab.crew import fleet_kernels as K
 from racelab.errors import ConfigError
 from racelab.wind.shadow import ShadowParams, fleet_shadow
 
-__all__ = ["InteractionParams", "Interactions", "pair_metrics", "closest_approach"]
+__all__ = ["InteractionParams", "Interactions", "pair_metrics", "closest_approach", "hull_outline", "polygon_clearance",
+           "collisions", "Collisions"]
 
 _DEG = math.pi / 180.0
 
@@ -153,18 +167,136 @@ def _neighbours(x, race, radius):
     return start, end, nb
 
 
+#: |TWA| [rad] of a boat predicted close-hauled (a boat in a tack, a ducking boat coming back up)
+BEAT_TWA = 45.0 * math.pi / 180.0
+#: RRS 14: the stand-on boat avoids a give-way boat predicted to pass within D_LAST boat lengths in T_LAST s
+T_LAST = 12.0
+D_LAST = 1.0
+#: a same-tack give-way boat aims to pass this many boat lengths (centre to centre) from the other
+SAME_TACK_CLEAR = 1.5
+#: half-width of the hull capsule of the avoidance's sweep test, in boat lengths
+HULL_HALF_WIDTH = 0.125
+#: seconds of straight sailing after the turn that the sweep test checks too
+SWEEP_AFTER = 6
+#: the sweep test applies to boats within this many boat lengths
+SWEEP_RANGE = 2.5
+#: average yaw rate of a course change, for the sweep test [rad/s] (the helm's ducks: 10-20 deg/s)
+TURN_RATE = 12.0 * math.pi / 180.0
+
+
 @njit(error_model="numpy")
-def _vo_joint(x, p, qs, cds, m, twd, ve, vn, sp, max_duck):
+def _seg_point(px, py, ax, ay, ex, ey):
+    ee = ex * ex + ey * ey
+    t = ((px - ax) * ex + (py - ay) * ey) / ee if ee > 0.0 else 0.0
+    t = min(max(t, 0.0), 1.0)
+    return math.hypot(px - ax - t * ex, py - ay - t * ey)
+
+
+@njit(error_model="numpy")
+def _capsule_gap(x1, y1, h1, l1, x2, y2, h2, l2):
+    """Distance [m] between two hulls taken as capsules: the centreline (length ``l``, centred on the
+    position, heading ``h``) widened by ``HULL_HALF_WIDTH * l`` (a beam of a quarter of the length, wider
+    than most yachts': the capsule contains the hull); < 0 when they overlap."""
+    s1, c1, s2, c2 = math.sin(h1), math.cos(h1), math.sin(h2), math.cos(h2)
+    ax, ay, aex, aey = x1 - 0.5 * l1 * s1, y1 - 0.5 * l1 * c1, l1 * s1, l1 * c1
+    bx, by, bex, bey = x2 - 0.5 * l2 * s2, y2 - 0.5 * l2 * c2, l2 * s2, l2 * c2
+    d = min(min(_seg_point(ax, ay, bx, by, bex, bey), _seg_point(ax + aex, ay + aey, bx, by, bex, bey)),
+            min(_seg_point(bx, by, ax, ay, aex, aey), _seg_point(bx + bex, by + bey, ax, ay, aex, aey)))
+    o1 = aex * (by - ay) - aey * (bx - ax)
+    o2 = aex * (by + bey - ay) - aey * (bx + bex - ax)
+    o3 = bex * (ay - by) - bey * (ax - bx)
+    o4 = bex * (ay + aey - by) - bey * (ax + aex - bx)
+    if (o1 > 0.0) != (o2 > 0.0) and (o3 > 0.0) != (o4 > 0.0):
+        d = 0.0
+    return d - HULL_HALF_WIDTH * (l1 + l2)
+
+
+@njit(error_model="numpy")
+def _sweep_gap(x, p, q, bl, h2, sp, ve, vn, margin):
+    """How far [m] p's hull, turning from its heading to ``h2`` at TURN_RATE while moving on at ``sp``,
+    then sailing straight on for SWEEP_AFTER s, stays outside ``margin`` (or, if closer already, its
+    present distance) from q's hull moving straight on, at every 10 deg of the turn and every second
+    after: >= 0 is clear."""
+    h0 = x[p, 2]
+    turn = (h2 - h0 + math.pi) % (2.0 * math.pi) - math.pi
+    ns = max(1, int(math.ceil(abs(turn) / (10.0 * math.pi / 180.0))))
+    # already closer than the margin: the turn must not make it worse
+    margin = min(margin, _capsule_gap(x[p, 0], x[p, 1], h0, bl[p], x[q, 0], x[q, 1], x[q, 2], bl[q]))
+    px, py = x[p, 0], x[p, 1]
+    tau = 0.0
+    hk = h0
+    worst = np.inf
+    for k in range(1, ns + 1 + SWEEP_AFTER):
+        if k <= ns:
+            hk = h0 + turn * k / ns
+            tau = abs(turn) * k / ns / TURN_RATE
+            hm = h0 + 0.5 * turn * k / ns
+            px, py = x[p, 0] + sp * tau * math.sin(hm), x[p, 1] + sp * tau * math.cos(hm)
+        else:                                   # then straight on, 1 s steps
+            tau += 1.0
+            px, py = px + sp * math.sin(h2), py + sp * math.cos(h2)
+            hk = h2
+        qx, qy = x[q, 0] + ve[q] * tau, x[q, 1] + vn[q] * tau
+        worst = min(worst, _capsule_gap(px, py, hk, bl[p], qx, qy, x[q, 2], bl[q]) - margin)
+    return worst
+
+
+@njit(error_model="numpy")
+def _pass_side(x, p, q, vx, vy, ve, vn):
+    """Which side p passes q on with velocity (vx, vy) [m/s]: the sign of r x w (+1 / -1)."""
+    rx, ry = x[q, 0] - x[p, 0], x[q, 1] - x[p, 1]
+    return 1 if rx * (vn[q] - vy) - ry * (ve[q] - vx) >= 0.0 else -1
+
+
+@njit(error_model="numpy")
+def _vo_joint(x, p, qs, cds, sides, m, twd, ve, vn, sp, max_duck, bl, prev):
     """The smallest course change of p (2 deg steps, alternating away from and towards the wind), between
     close-hauled (|TWA| 40 deg) and |TWA| max_duck, whose straight track at speed sp passes each of the m
     boats qs[:m] (moving on) at >= its clearance cds[k]; else the turn with the largest worst-case ratio
     (CPA / clearance). A signed turn [rad] (+ = away from the wind on port, clockwise): a
-    velocity-obstacle search."""
+    velocity-obstacle search.
+
+    Constraints on top, in this order of precedence:
+
+    * the turn, and SWEEP_AFTER s on the new course, must not sweep p's hull into a boat within
+      SWEEP_RANGE lengths (:func:`_sweep_gap`: a bear-away swings the stern to windward, a luff the bow);
+    * ``sides[k]`` -1 allows only turns towards the wind (a windward boat keeping clear of a leeward
+      boat luffs, RRS 11), +1 only away from it (the stand-on boat of RRS 14 turns the other way from
+      the give-way boat);
+    * with ``prev`` (the heading aimed at in the previous step, NaN for none) p keeps passing every
+      boat on the side it chose then (astern or ahead): the search does not flip between a bear-away
+      and a luff as the geometry changes.
+
+    Without a turn that clears under every constraint, the smallest that clears under fewer (dropping
+    them from the last) wins; without any, the largest ratio, discounted by 0.7 for a turn to the
+    wrong side and 0.85 for a change of passing side; when every turn fails the sweep, the one that
+    keeps the hulls farthest apart in it."""
     side = 1.0 if ((twd[p] - x[p, 2] + math.pi) % (2.0 * math.pi) - math.pi) < 0.0 else -1.0
-    lim = (side * (twd[p] - x[p, 2]) + max_duck + math.pi) % (2.0 * math.pi) - math.pi
+    twa_p = abs((twd[p] - x[p, 2] + math.pi) % (2.0 * math.pi) - math.pi)
+    # a boat already off the wind (overstood, sailing back to the line) may bear away further, short of a gybe
+    far = max_duck if twa_p < max_duck else min(twa_p + 0.25 * math.pi, 175.0 * math.pi / 180.0)
+    lim = (side * (twd[p] - x[p, 2]) + far + math.pi) % (2.0 * math.pi) - math.pi
     lo = min((side * (twd[p] - x[p, 2]) + 40.0 * math.pi / 180.0 + math.pi) % (2.0 * math.pi) - math.pi, 0.0)
+    luff_only = False
+    bear_only = False
+    for c in range(m):
+        if sides[c] < 0:
+            luff_only = True
+        elif sides[c] > 0:
+            bear_only = True
+    if luff_only and bear_only:
+        luff_only = bear_only = False
+    keep = prev == prev
+    pside = np.zeros(m, dtype=np.int64)
+    if keep:
+        for c in range(m):
+            pside[c] = _pass_side(x, p, qs[c], sp * math.sin(prev), sp * math.cos(prev), ve, vn)
     step_a = 2.0 * math.pi / 180.0
-    best, best_r = side * lim, -1.0
+    # per level of constraints (all; without the passing side; the sweep only): the smallest turn that
+    # clears; and the turn of the best ratio, discounted for each constraint it breaks
+    clr = np.full(3, np.nan)
+    best, best_r = 0.0, -1.0
+    esc, esc_g = 0.0, -np.inf          # the turn that keeps the hulls farthest apart in the sweep
     for k in range(0, 181):
         a_try = (k // 2 + k % 2) * step_a * (1.0 if k % 2 == 1 or k == 0 else -1.0)
         if a_try > lim or a_try < lo:
@@ -174,9 +306,15 @@ def _vo_joint(x, p, qs, cds, m, twd, ve, vn, sp, max_duck):
         h2 = x[p, 2] + side * a_try
         vx, vy = sp * math.sin(h2), sp * math.cos(h2)
         worst = np.inf
+        sweep = np.inf
+        same = True
         for c in range(m):
             q = qs[c]
             rx, ry = x[q, 0] - x[p, 0], x[q, 1] - x[p, 1]
+            if rx * rx + ry * ry < (SWEEP_RANGE * max(bl[p], bl[q])) ** 2:
+                sweep = min(sweep, _sweep_gap(x, p, q, bl, h2, sp, ve, vn, 0.05 * max(bl[p], bl[q])))
+            if keep and _pass_side(x, p, q, vx, vy, ve, vn) != pside[c]:
+                same = False
             wx2, wy2 = ve[q] - vx, vn[q] - vy
             w22 = wx2 * wx2 + wy2 * wy2
             t2 = -(rx * wx2 + ry * wy2) / w22 if w22 > 1e-12 else 0.0
@@ -189,17 +327,36 @@ def _vo_joint(x, p, qs, cds, m, twd, ve, vn, sp, max_duck):
             r = math.sqrt(ex2 * ex2 + ey2 * ey2) / cds[c]
             if r < worst:
                 worst = r
-        if worst >= 1.0:
-            return side * a_try
-        if worst > best_r:
-            best_r = worst
+        if sweep > esc_g:
+            esc_g = sweep
+            esc = side * a_try
+        if sweep < 0.0:
+            continue
+        ok_side = not ((luff_only and a_try > 0.0) or (bear_only and a_try < 0.0))
+        for lv in range(3):
+            if (lv == 0 and not (ok_side and same)) or (lv == 1 and not ok_side):
+                continue
+            if worst >= 1.0 and clr[lv] != clr[lv]:
+                clr[lv] = side * a_try
+                if lv == 0:
+                    return clr[0]
+        score = worst * (1.0 if ok_side else 0.7) * (1.0 if same else 0.85)
+        if score > best_r:
+            best_r = score
             best = side * a_try
-    return best
+    for lv in range(3):
+        if clr[lv] == clr[lv]:
+            return clr[lv]
+    return best if best_r >= 0.0 else esc
 
 
 @njit(error_model="numpy")
 def _detect(x, twd, awa, race, active, bl, duck_state, duck_partner, tacking, fmax, src, par, code, part, vals):
-    """Per boat: the interaction code, its partner and the numbers (crew/fleet_kernels IV_*)."""
+    """Per boat: the interaction code, its partner and the numbers (crew/fleet_kernels IV_*).
+
+    ``code`` and ``vals`` are outputs, and carry one thing from call to call: a ducking boat's previous
+    aim (``vals[:, IV_AIM]`` where ``code`` was ``IA_GIVE_WAY``), so that it keeps passing on the side it
+    chose. Pass the same arrays every call (fresh zeros only lose that memory)."""
     horizon, clear, tack_d, duck_c, max_duck, thr, cover_r, do_x, do_air, do_cov = (
         par[0], par[1], par[2], par[3], par[4], par[5], par[6], par[7], par[8], par[9])
     n = x.shape[0]
@@ -210,6 +367,10 @@ def _detect(x, twd, awa, race, active, bl, duck_state, duck_partner, tacking, fm
     for i in range(n):
         twa_a[i] = (twd[i] - x[i, 2] + math.pi) % (2.0 * math.pi) - math.pi
         spd[i] = math.hypot(ve[i], vn[i])
+        if tacking[i] and x[i, 7] != 0.0:
+            # a boat in a tack is predicted close-hauled (|TWA| BEAT_TWA) on the tack it is turning to
+            h_new = twd[i] + math.copysign(BEAT_TWA, x[i, 7])
+            ve[i], vn[i] = spd[i] * math.sin(h_new), spd[i] * math.cos(h_new)
     # the candidate pairs: within the largest reach of any rule below, in x
     vmax = 0.0
     lmax = 0.0
@@ -226,6 +387,18 @@ def _detect(x, twd, awa, race, active, bl, duck_state, duck_partner, tacking, fm
     nc = np.zeros(n, dtype=np.int64)
     cq = np.zeros((n, MAXC), dtype=np.int64)
     cd = np.zeros((n, MAXC))
+    cs = np.zeros((n, MAXC), dtype=np.int64)   # allowed turn side per conflict (-1 luff only, +1 bear away only)
+    # RRS 14: a stand-on boat about to be hit (the give-way boat not keeping clear) avoids it too
+    avoid = np.zeros(n, dtype=np.bool_)
+    av_t = np.full(n, np.inf)
+    av_p = np.full(n, -1, dtype=np.int64)
+    av_d = np.zeros(n)
+    av_x = np.zeros(n, dtype=np.bool_)          # ... from a crossing (else same tack)
+    # a ducking boat's aim of the previous detection (these arrays carry it from call to call)
+    prev = np.full(n, np.nan)
+    for i in range(n):
+        if duck_state[i] == K.N_DUCK and code[i] == K.IA_GIVE_WAY:
+            prev[i] = vals[i, K.IV_AIM]
     for i in range(n):
         code[i] = K.IA_NONE
         part[i] = -1
@@ -234,21 +407,17 @@ def _detect(x, twd, awa, race, active, bl, duck_state, duck_partner, tacking, fm
     # ---- port / starboard crossings (races are contiguous blocks; only j > i of the same race)
     if do_x:
         for i in range(n):
-            if not active[i]:
+            if not active[i] or tacking[i]:
                 continue
             twa_i = twa_a[i]
-            lim_i = up_duck if duck_state[i] == K.N_DUCK else 0.5 * math.pi
-            if abs(twa_i) >= lim_i:
-                continue
             for kk in range(nb_s[i], nb_e[i]):
                 j = nb[kk]
                 if j <= i:
                     continue
-                if not active[j]:
+                if not active[j] or tacking[j]:
                     continue
                 twa_j = twa_a[j]
-                lim_j = up_duck if duck_state[j] == K.N_DUCK else 0.5 * math.pi
-                if abs(twa_j) >= lim_j or (twa_i >= 0.0) == (twa_j >= 0.0):
+                if (twa_i >= 0.0) == (twa_j >= 0.0):
                     continue
                 p, q = (i, j) if twa_i < 0.0 else (j, i)       # p on port gives way to q on starboard
                 rx, ry = x[q, 0] - x[p, 0], x[q, 1] - x[p, 1]
@@ -272,7 +441,14 @@ def _detect(x, twd, awa, race, active, bl, duck_state, duck_partner, tacking, fm
                 if nc[p] < MAXC:
                     cq[p, nc[p]] = q
                     cd[p, nc[p]] = (1.0 + duck_c) * clear * lb
+                    cs[p, nc[p]] = 0
                     nc[p] += 1
+                if ts < T_LAST and ds < D_LAST * lb and ts < av_t[q]:
+                    avoid[q] = True
+                    av_t[q] = ts
+                    av_p[q] = p
+                    av_d[q] = ds
+                    av_x[q] = True
                 code[p] = K.IA_GIVE_WAY
                 if ts < best_t[p]:          # the partner is the most urgent conflict
                     best_t[p] = ts
@@ -287,22 +463,21 @@ def _detect(x, twd, awa, race, active, bl, duck_state, duck_partner, tacking, fm
                     vals[q, K.IV_DCPA] = ds
                     vals[q, K.IV_DIST] = math.hypot(ve[q], vn[q]) * ts
     # ---- same tack (RRS 11, 12): a close, converging pair -> the windward boat when overlapped, else
-    # the boat clear astern, keeps clear (the same duck machinery: a course change that clears)
+    # the boat clear astern, keeps clear (the same duck machinery: a course change that clears); a boat
+    # close to one that is tacking (on neither tack, and unable to manoeuvre) keeps clear of it (RRS 13, 14)
     if do_x:
         for i in range(n):
-            if not active[i] or tacking[i]:
+            if not active[i]:
                 continue
             twa_i = twa_a[i]
-            if abs(twa_i) >= up_duck:
-                continue
             for kk in range(nb_s[i], nb_e[i]):
                 j = nb[kk]
                 if j <= i:
                     continue
-                if not active[j] or tacking[j]:
+                if not active[j] or (tacking[i] and tacking[j]):
                     continue
                 twa_j = twa_a[j]
-                if abs(twa_j) >= up_duck or (twa_i >= 0.0) != (twa_j >= 0.0):
+                if not (tacking[i] or tacking[j]) and (twa_i >= 0.0) != (twa_j >= 0.0):
                     continue
                 rx, ry = x[j, 0] - x[i, 0], x[j, 1] - x[i, 1]
                 lb = max(bl[i], bl[j])
@@ -317,24 +492,31 @@ def _detect(x, twd, awa, race, active, bl, duck_state, duck_partner, tacking, fm
                 ducking = duck_state[i] == K.N_DUCK or duck_state[j] == K.N_DUCK
                 if not (close or (ts > 0.0 and ts < 20.0 and ds < (2.0 if ducking else 1.5) * lb)):
                     continue
+                imminent = ts > 0.0 and ts < T_LAST and ds < D_LAST * lb
                 if close and ts <= 0.0:
                     ts = 0.0
                     ds = math.sqrt(rx * rx + ry * ry)
-                sw, cw = math.sin(twd[i]), math.cos(twd[i])
-                lead_ij = -(rx * sw + ry * cw)              # + when i is to windward of j
                 hx, hy = math.sin(x[i, 2]), math.cos(x[i, 2])
                 along = rx * hx + ry * hy                   # j ahead of i along i's heading
-                if abs(along) < lb:                         # overlapped: windward keeps clear
-                    if abs(lead_ij) < 0.25 * lb:            # abeam: a fixed choice (no ping-pong)
+                # j on i's leeward side (+): to starboard of i on port tack, to port on starboard (RRS
+                # 'windward': the boat on the other's windward side, not the one farther upwind)
+                lee = -(rx * hy - ry * hx) * (1.0 if twa_i >= 0.0 else -1.0)
+                sd = 0
+                if tacking[i] or tacking[j]:
+                    k, o = (j, i) if tacking[i] else (i, j)
+                elif abs(along) < lb:                       # overlapped: windward keeps clear (RRS 11) by luffing
+                    if abs(lee) < 0.25 * lb:                # bow to stern on one line: a fixed choice (no ping-pong)
                         k, o = j, i
                     else:
-                        k, o = (i, j) if lead_ij > 0.0 else (j, i)
-                else:                                       # clear astern keeps clear
+                        k, o = (i, j) if lee > 0.0 else (j, i)
+                        sd = -1
+                else:                                       # clear astern keeps clear (RRS 12)
                     k, o = (i, j) if along > 0.0 else (j, i)
                 sp = math.hypot(ve[k], vn[k])
                 if nc[k] < MAXC:
                     cq[k, nc[k]] = o
-                    cd[k, nc[k]] = 2.0 * lb
+                    cd[k, nc[k]] = SAME_TACK_CLEAR * lb
+                    cs[k, nc[k]] = sd
                     nc[k] += 1
                 if not (code[k] == K.IA_GIVE_WAY and vals[k, K.IV_TCPA] <= ts):
                     code[k] = K.IA_GIVE_WAY
@@ -342,6 +524,12 @@ def _detect(x, twd, awa, race, active, bl, duck_state, duck_partner, tacking, fm
                     vals[k, K.IV_TCPA] = ts
                     vals[k, K.IV_DCPA] = ds
                     vals[k, K.IV_DIST] = sp * ts
+                if imminent and ts < av_t[o] and not tacking[o]:
+                    avoid[o] = True
+                    av_t[o] = ts
+                    av_p[o] = k
+                    av_d[o] = ds
+                    av_x[o] = False
                 if code[o] == K.IA_NONE:
                     code[o] = K.IA_STAND_ON
                     part[o] = k
@@ -350,9 +538,45 @@ def _detect(x, twd, awa, race, active, bl, duck_state, duck_partner, tacking, fm
                     vals[o, K.IV_DIST] = math.hypot(ve[o], vn[o]) * ts
     # ---- the give-way boats' course: one that clears all their conflicts together
     for p in range(n):
-        if nc[p] > 0:
+        if nc[p] > 0 and not avoid[p]:
             sp = math.hypot(ve[p], vn[p])
-            vals[p, K.IV_AIM] = x[p, 2] + _vo_joint(x, p, cq[p], cd[p], nc[p], twd, ve, vn, sp, max_duck)
+            vals[p, K.IV_AIM] = x[p, 2] + _vo_joint(x, p, cq[p], cd[p], cs[p], nc[p], twd, ve, vn, sp, max_duck, bl,
+                                                    prev[p])
+    # ---- RRS 14: a boat whose give-way boat is about to hit it (closest approach under D_LAST lengths
+    # within T_LAST s) keeps clear too (recorded as its 'duck'), by the same search against the give-way
+    # boats' new courses; in a crossing to the other side: luffing when the give-way boat bears away to
+    # pass astern, bearing away when it luffs (two boats turning the same way would meet again)
+    have_avoid = False
+    for q in range(n):
+        if avoid[q]:
+            have_avoid = True
+    if have_avoid:
+        ve2, vn2 = ve.copy(), vn.copy()
+        for p in range(n):
+            if nc[p] > 0 and not avoid[p]:
+                sp = math.hypot(ve[p], vn[p])
+                ve2[p], vn2[p] = sp * math.sin(vals[p, K.IV_AIM]), sp * math.cos(vals[p, K.IV_AIM])
+        for q in range(n):
+            if not avoid[q]:
+                continue
+            p = av_p[q]
+            lb = max(bl[p], bl[q])
+            turn_p = (vals[p, K.IV_AIM] - x[p, 2] + math.pi) % (2.0 * math.pi) - math.pi if nc[p] > 0 else 0.0
+            away_p = turn_p * (1.0 if twa_a[p] < 0.0 else -1.0)       # + = p bears away
+            k_new = nc[q] if nc[q] < MAXC else MAXC - 1
+            cq[q, k_new] = p
+            cd[q, k_new] = D_LAST * lb
+            cs[q, k_new] = 0 if not av_x[q] else (-1 if away_p > 1e-9 else (1 if away_p < -1e-9 else 0))
+            nc[q] = k_new + 1
+            if code[q] != K.IA_GIVE_WAY or av_t[q] < vals[q, K.IV_TCPA]:
+                part[q] = p
+                vals[q, K.IV_TCPA] = av_t[q]
+                vals[q, K.IV_DCPA] = av_d[q]
+                vals[q, K.IV_DIST] = math.hypot(ve[q], vn[q]) * av_t[q]
+            code[q] = K.IA_GIVE_WAY
+            sp = math.hypot(ve[q], vn[q])
+            vals[q, K.IV_AIM] = x[q, 2] + _vo_joint(x, q, cq[q], cd[q], cs[q], nc[q], twd, ve2, vn2, sp, max_duck,
+                                                    bl, prev[q])
     # ---- would a tack now create a conflict? (the heading mirrored across the wind, 70 % of the speed)
     if do_x:
         for i in range(n):
@@ -381,17 +605,26 @@ def _detect(x, twd, awa, race, active, bl, duck_state, duck_partner, tacking, fm
                 if abs(twa_j) >= lim_j or (twa_i > 0.0) != (twa_j > 0.0):
                     continue           # after the tack only boats on i's present tack are on the other tack
                 # onto port, i would have to give way: look ahead half the horizon; onto starboard it must
-                # still give the port boat room to keep clear (RRS 13, 15): 20 s
+                # still give the port boat room to keep clear (RRS 13, 15): 20 s. A ducking boat j is
+                # checked on its present course and close-hauled (it comes back up once its duck is over)
                 t_look = 0.5 * horizon
-                wx, wy = ve[j] - ve2, vn[j] - vn2
-                w2 = wx * wx + wy * wy
-                if w2 <= 1e-12:
-                    continue
-                ts = -(rx * wx + ry * wy) / w2
-                if ts <= 0.0 or ts >= t_look:
-                    continue
-                dx, dy = rx + wx * ts, ry + wy * ts
-                if math.sqrt(dx * dx + dy * dy) < 1.5 * clear * lb:
+                blocked = False
+                for var in range(2 if duck_state[j] == K.N_DUCK else 1):
+                    vej, vnj = ve[j], vn[j]
+                    if var == 1:
+                        h_cl = twd[j] - math.copysign(BEAT_TWA, twa_j)
+                        vej, vnj = spd[j] * math.sin(h_cl), spd[j] * math.cos(h_cl)
+                    wx, wy = vej - ve2, vnj - vn2
+                    w2 = wx * wx + wy * wy
+                    if w2 <= 1e-12:
+                        continue
+                    ts = -(rx * wx + ry * wy) / w2
+                    if ts <= 0.0 or ts >= t_look:
+                        continue
+                    dx, dy = rx + wx * ts, ry + wy * ts
+                    if math.sqrt(dx * dx + dy * dy) < 1.5 * clear * lb:
+                        blocked = True
+                if blocked:
                     vals[i, K.IV_BLOCK] = j + 1.0
                     break
     # ---- clean air: in the shadow of a boat ahead on the same tack
@@ -537,3 +770,267 @@ class Interactions:
                 np.ascontiguousarray(active), self.bl, crew.nav_state, crew.is_[:, K.IS_D_PARTNER], crew.tacking,
                 self.fmax, self.src, self._par, self.code, self.part, self.vals)
         return self.code, self.part, self.vals
+
+
+# ==================================================================================================
+# collisions: hull outlines, hull-to-hull clearance over a finished race
+# ==================================================================================================
+
+def hull_outline(length: float, beam: float, shape: str = "hull", n: int = 4) -> np.ndarray:
+    r"""A yacht's horizontal outline in body axes (x forward, y starboard) [m], a convex polygon (K, 2).
+
+    ``shape='rectangle'``: the box ``length`` x ``beam`` (an upper bound of every hull form).
+    ``shape='hull'``: a deck outline with a pointed bow and a transom, the half-breadth
+
+    .. math::  b(\xi) = \tfrac{B}{2}\left[1 - \left(\tfrac{\xi - \xi_m}{L/2 - \xi_m}\right)^2\right]
+               \ (\xi \ge \xi_m), \qquad
+               b(\xi) = \tfrac{B}{2}\left[1 - (1 - \tau)\left(\tfrac{\xi_m - \xi}{\xi_m + L/2}\right)^2\right]
+               \ (\xi < \xi_m),
+
+    maximum beam at :math:`\xi_m = -0.1 L` (aft of the middle), a transom of :math:`\tau = 0.7` of the
+    maximum beam, sampled at ``n`` stations each side of :math:`\xi_m` (both halves are concave, so the
+    polygon is convex and lies inside the rectangle). The outline is centred on the body origin: for the
+    IACC yacht (origin at the LCB, 0.53 LWL aft of the FPP, a 3.0 m bow overhang) the stem is 12.5 m
+    forward of it and the transom 12.0 m aft, 0.3 m off the centred outline. Overhangs are taken at
+    deck level and heel is ignored (a heeled hull's deck edge moves in by less than 2 % of the beam
+    at 20 deg; rigs and booms overhanging the hull are not part of the outline).
+    """
+    L, B = float(length), float(beam)
+    if not (L > 0 and B > 0):
+        raise ConfigError("hull", f"length and beam must be positive, got {L!r} x {B!r} m")
+    if shape == "rectangle":
+        return np.array([[0.5 * L, 0.5 * B], [-0.5 * L, 0.5 * B], [-0.5 * L, -0.5 * B], [0.5 * L, -0.5 * B]])
+    if shape != "hull":
+        raise ConfigError("shape", f"{shape!r} is not one of 'hull', 'rectangle'")
+    xm, tau = -0.1 * L, 0.7
+    fwd = xm + (0.5 * L - xm) * np.linspace(0.0, 1.0, n + 1)[1:]            # to the stem (b = 0)
+    aft = xm - (xm + 0.5 * L) * np.linspace(0.0, 1.0, n + 1)[1:]            # to the transom
+    bf = 0.5 * B * (1.0 - ((fwd - xm) / (0.5 * L - xm)) ** 2)
+    ba = 0.5 * B * (1.0 - (1.0 - tau) * ((xm - aft) / (xm + 0.5 * L)) ** 2)
+    xs = np.concatenate([fwd[::-1][1:], [xm], aft])                         # stem excluded: one vertex
+    bs = np.concatenate([bf[::-1][1:], [0.5 * B], ba])
+    stbd = np.column_stack([xs, bs])
+    port = np.column_stack([xs[::-1], -bs[::-1]])
+    return np.vstack([[[0.5 * L, 0.0]], stbd, port])
+
+
+def _place(outline, x, y, psi):
+    """Body-axis outline(s) (K, 2) at earth positions x, y [m] and headings psi [rad]: (M, K, 2) (east, north)."""
+    s, c = np.sin(psi)[:, None], np.cos(psi)[:, None]
+    bx, by = outline[None, :, 0], outline[None, :, 1]
+    return np.stack([x[:, None] + bx * s + by * c, y[:, None] + bx * c - by * s], axis=-1)
+
+
+def _point_segment(px, py, ax, ay, ex, ey):
+    """Distance [m] from points (px, py) to the segments a -> a + e (broadcast)."""
+    ee = ex * ex + ey * ey
+    dx, dy = px - ax, py - ay
+    with np.errstate(invalid="ignore", divide="ignore"):
+        t = np.clip(np.where(ee > 0.0, (dx * ex + dy * ey) / ee, 0.0), 0.0, 1.0)
+    rx, ry = dx - t * ex, dy - t * ey
+    return np.sqrt(rx * rx + ry * ry)
+
+
+def _vertex_edge(p, q):
+    """Smallest distance from the vertices of polygons p (M, Kp, 2) to the edges of polygons q (M, Kq, 2)."""
+    e = np.roll(q, -1, axis=1) - q
+    d = _point_segment(p[:, :, None, 0], p[:, :, None, 1], q[:, None, :, 0], q[:, None, :, 1],
+                       e[:, None, :, 0], e[:, None, :, 1])
+    return d.min(axis=(1, 2))
+
+
+def polygon_clearance(p, q):
+    """Clearance [m] of convex polygons p (M, Kp, 2) and q (M, Kq, 2) (or (K, 2), broadcast): their
+    distance apart; ``0`` touching; minus the penetration depth (the shortest translation that
+    separates them, by the separating axis theorem) when they overlap. Vertices in either order."""
+    p = np.asarray(p, float)
+    q = np.asarray(q, float)
+    p, q = (p[None] if p.ndim == 2 else p), (q[None] if q.ndim == 2 else q)
+    m = max(p.shape[0], q.shape[0])
+    p = np.broadcast_to(p, (m,) + p.shape[1:])
+    q = np.broadcast_to(q, (m,) + q.shape[1:])
+    e = np.concatenate([np.roll(p, -1, axis=1) - p, np.roll(q, -1, axis=1) - q], axis=1)   # all edges
+    ln = np.hypot(e[..., 0], e[..., 1])
+    nx, ny = (-e[..., 1] / ln)[:, :, None], (e[..., 0] / ln)[:, :, None]                    # their normals
+    pp = nx * p[:, None, :, 0] + ny * p[:, None, :, 1]                                      # (M, axes, Kp)
+    pq = nx * q[:, None, :, 0] + ny * q[:, None, :, 1]
+    gap = np.maximum(pq.min(-1) - pp.max(-1), pp.min(-1) - pq.max(-1)).max(-1)   # SAT: > 0 apart
+    out = gap
+    apart = gap > 0.0
+    if apart.any():
+        pa, qa = p[apart], q[apart]
+        out[apart] = np.minimum(_vertex_edge(pa, qa), _vertex_edge(qa, pa))
+    return out
+
+
+def _capsule_bound(oa, ob, xa, xb):
+    """Lower bound of the clearance of outlines oa, ob at states xa, xb (M, >=3): the distance between
+    their capsules (a centreline segment from the aftmost to the foremost point, radius the largest
+    half-breadth), which contain them [m]."""
+    def seg(o, x):
+        s, c = np.sin(x[:, 2]), np.cos(x[:, 2])
+        lo, hi = o[:, 0].min(), o[:, 0].max()
+        return x[:, 0] + lo * s, x[:, 1] + lo * c, (hi - lo) * s, (hi - lo) * c, np.abs(o[:, 1]).max()
+
+    ax, ay, aex, aey, ra = seg(oa, xa)
+    bx, by, bex, bey, rb = seg(ob, xb)
+    d = np.minimum(np.minimum(_point_segment(ax, ay, bx, by, bex, bey),
+                              _point_segment(ax + aex, ay + aey, bx, by, bex, bey)),
+                   np.minimum(_point_segment(bx, by, ax, ay, aex, aey),
+                              _point_segment(bx + bex, by + bey, ax, ay, aex, aey)))
+
+    def orient(px, py, qx, qy, ex, ey):
+        return np.sign(ex * (py - qy) - ey * (px - qx))
+
+    cross = ((orient(bx, by, ax, ay, aex, aey) != orient(bx + bex, by + bey, ax, ay, aex, aey))
+             & (orient(ax, ay, bx, by, bex, bey) != orient(ax + aex, ay + aey, bx, by, bex, bey)))
+    return np.where(cross, 0.0, d) - ra - rb
+
+
+@dataclass(frozen=True)
+class Collisions:
+    """Per pair of boats of a race (both racing): the closest hull-to-hull approach. Arrays (P,)."""
+
+    pairs: np.ndarray          #: (P, 2) boat indices a < b
+    names: tuple               #: boat names
+    clearance: np.ndarray      #: min hull-to-hull clearance [m] (< 0: overlap, minus its depth)
+    t_clearance: np.ndarray    #: time of it [s]
+    distance: np.ndarray       #: min centre-to-centre distance [m]
+    t_distance: np.ndarray     #: time of it [s]
+    overlap_s: np.ndarray      #: time the hulls overlapped [s]
+    overlap: np.ndarray        #: bool: the hulls overlapped (a collision)
+    near_miss: np.ndarray      #: bool: no overlap, but closer than ``near_miss`` boat lengths
+    encounter: np.ndarray      #: bool: centres closer than ``encounter`` boat lengths
+    near_miss_lengths: float
+    encounter_lengths: float
+    shape: str
+
+    @property
+    def n_overlaps(self) -> int:
+        return int(np.count_nonzero(self.overlap))
+
+    @property
+    def n_near_misses(self) -> int:
+        return int(np.count_nonzero(self.near_miss))
+
+    @property
+    def n_encounters(self) -> int:
+        return int(np.count_nonzero(self.encounter))
+
+    @property
+    def min_clearance(self) -> float:
+        """The race's smallest hull-to-hull clearance [m] (inf without a pair)."""
+        return float(np.min(self.clearance)) if self.clearance.size else math.inf
+
+    def worst(self, k: int = 5) -> list[dict]:
+        """The ``k`` closest pairs, closest first, as rows of :meth:`table`."""
+        tab = self.table()
+        return [{c: v[i] for c, v in tab.items()} for i in np.argsort(self.clearance, kind="stable")[:k]]
+
+    def table(self) -> dict:
+        """Long-form columns, one row per pair (``pandas.DataFrame(c.table())``)."""
+        a, b = self.pairs[:, 0], self.pairs[:, 1]
+        return {"boat_a": [self.names[i] for i in a], "boat_b": [self.names[i] for i in b],
+                "clearance_m": self.clearance, "t_clearance_s": self.t_clearance, "distance_m": self.distance,
+                "t_distance_s": self.t_distance, "overlap_s": self.overlap_s, "overlap": self.overlap,
+                "near_miss": self.near_miss, "encounter": self.encounter}
+
+
+def _racing_until(log) -> np.ndarray:
+    """Per boat, the last time [s] it was racing: its finish, its race_end (capsize, ...), else the end."""
+    n = log.states.shape[1]
+    end = np.full(n, np.inf)
+    for e in log.events:
+        if e[3] in ("finish", "race_end") and 0 <= e[1] < n:
+            end[e[1]] = min(end[e[1]], e[0])
+    return end
+
+
+def collisions(race, boats=None, *, shape: str = "hull", near_miss: float = 0.25, encounter: float = 3.0,
+               chunk: int = 256) -> Collisions:
+    """Hull-to-hull clearance of every pair of boats over a finished race; an overlap is a collision.
+
+    Each hull is :func:`hull_outline` (LOA x BOA, ``shape``) at the boat's logged position and heading;
+    the clearance of two hulls is :func:`polygon_clearance` (their distance apart, minus the
+    penetration depth when they overlap). Only rows where both boats are still racing count (a
+    finished or retired boat stays frozen in the log, where in reality it would sail off). Exact per
+    pair without evaluating every row: each outline lies inside its capsule (its centreline from
+    the aftmost to the foremost point, widened by the largest half-breadth), so the distance of the
+    capsules bounds the clearance from below; rows are evaluated in increasing order of that bound
+    until it passes the smallest clearance found (and 0, so that every overlapping row is counted).
+
+    Parameters
+    ----------
+    race : RaceResult or RaceLog
+    boats : sequence of BoatSpec, Yacht or (length, beam) [m], optional
+        One per boat of the log; default the result's scenario boats.
+    shape : {'hull', 'rectangle'}
+        The outline (:func:`hull_outline`); 'rectangle' is the conservative LOA x BOA box.
+    near_miss : float
+        A pair that did not overlap but came within this many boat lengths (the larger LOA) is a
+        near miss.
+    encounter : float
+        A pair whose centres came within this many boat lengths met: how many pairs the check covers.
+
+    Returns
+    -------
+    Collisions
+    """
+    log = getattr(race, "log", race)
+    if boats is None:
+        sc = getattr(race, "scenario", None)
+        if sc is None:
+            raise ConfigError("boats", "a RaceLog needs its boats (BoatSpec, Yacht or (length, beam) per boat)")
+        boats = sc.boats
+    dims, names = [], []
+    for k, b in enumerate(boats):
+        h = getattr(getattr(b, "yacht", b), "hull", None)
+        dims.append((h.length_overall, h.beam_overall) if h is not None else tuple(float(v) for v in b))
+        names.append(getattr(b, "name", str(k)))
+    st = np.asarray(log.states, float)
+    n = st.shape[1]
+    if len(dims) != n:
+        raise ConfigError("boats", f"{len(dims)} boats given for a log of {n}")
+    outl = [hull_outline(L, B, shape) for L, B in dims]
+    t = np.asarray(log.t, float)
+    dt = float(np.median(np.diff(t))) if t.size > 1 else 0.0
+    end = _racing_until(log)
+    ia, ib = np.triu_indices(n, 1)
+    n_p = ia.size
+    clearance, t_clear = np.full(n_p, np.inf), np.full(n_p, np.nan)
+    distance, t_dist = np.full(n_p, np.inf), np.full(n_p, np.nan)
+    overlap_s = np.zeros(n_p)
+    lb = np.array([max(dims[a][0], dims[b][0]) for a, b in zip(ia, ib)])
+    ok = np.all(np.isfinite(st[:, :, :3]), axis=2)
+    for k in range(n_p):
+        a, b = ia[k], ib[k]
+        rows = np.nonzero((t <= min(end[a], end[b]) + 1e-9) & ok[:, a] & ok[:, b])[0]
+        if rows.size == 0:
+            continue
+        d = np.hypot(st[rows, a, 0] - st[rows, b, 0], st[rows, a, 1] - st[rows, b, 1])
+        m = int(np.argmin(d))
+        distance[k], t_dist[k] = d[m], t[rows[m]]
+
+        # evaluate rows in increasing order of their capsule bound, until the bound passes the best
+        # clearance found (or 0: every overlapping row counts towards overlap_s)
+        lbd = _capsule_bound(outl[a], outl[b], st[rows, a], st[rows, b])
+        order = np.argsort(lbd, kind="stable")
+        best, t_best = np.inf, np.nan
+        s0, size = 0, 16
+        while s0 < order.size and lbd[order[s0]] <= max(best, 0.0):
+            o_ = order[s0:s0 + size]
+            o_ = o_[lbd[o_] <= max(best, 0.0)]
+            s0, size = s0 + size, min(4 * size, chunk)
+            r_ = rows[o_]
+            c = polygon_clearance(_place(outl[a], st[r_, a, 0], st[r_, a, 1], st[r_, a, 2]),
+                                  _place(outl[b], st[r_, b, 0], st[r_, b, 1], st[r_, b, 2]))
+            j = int(np.argmin(c))
+            if c[j] < best:
+                best, t_best = float(c[j]), t[r_[j]]
+            overlap_s[k] += dt * np.count_nonzero(c < 0.0)
+        clearance[k], t_clear[k] = best, t_best
+    return Collisions(pairs=np.column_stack([ia, ib]), names=tuple(names), clearance=clearance,
+                      t_clearance=t_clear, distance=distance, t_distance=t_dist, overlap_s=overlap_s,
+                      overlap=clearance < 0.0, near_miss=(clearance >= 0.0) & (clearance < near_miss * lb),
+                      encounter=distance < encounter * lb, near_miss_lengths=float(near_miss),
+                      encounter_lengths=float(encounter), shape=shape)
