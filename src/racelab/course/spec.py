@@ -144,8 +144,8 @@ class Leg:
     target : Mark or Line
         The mark to round, or the finish line to cross.
     bound : float or None
-        Maximum lateral distance from the leg axis [m] the navigator keeps to when beating; ``None``
-        = unbounded. (The bound is a course property; the navigator applies it on upwind legs.)
+        Maximum lateral distance from the leg axis [m] the navigator keeps to when beating or running; ``None``
+        = unbounded. (The bound is a course property; the navigator applies it on upwind legs and on runs.)
     """
 
     index: int
