@@ -159,3 +159,35 @@ def test_helm_kernel_gybes_like_the_helmsman(style):
     fs[0, K.FS_L_TWA] = 0.6
     assert not K.helm_gybe(fp, ip, fs, is_, 0, 200.0, ev)
     assert EVENT_TABLE[int(ev[2][0, 0])][3](ev[4][0, 0], None, 0) == "gybe: TWA 34.4 deg is upwind: tack instead"
+
+
+def test_downwind_event_records_read_like_the_navigator():
+    """The kernel's downwind records (navigator._run_step) format to the reference's detail strings."""
+    nan, deg = math.nan, math.pi / 180.0
+
+    class _C:                                           # the crew attributes the formatters read
+        from racelab.course import Leg, Mark
+        legs_of = [(Leg(index=0, x0=0.0, y0=0.0, target=Mark(name="L", x=0.0, y=-1000.0)),)]
+        is_ = np.zeros((1, K.NIS), dtype=np.int64)
+
+    def text(code, *vals):
+        v = np.full(K.NV, nan)
+        v[:len(vals)] = vals
+        return EVENT_TABLE[code][3](v, _C, 0)
+
+    assert text(K.EV_RUN, 1600.0, 176.0 * deg, 147.5 * deg, 212.5 * deg, 1.0, 8.0, 10.0) == (
+        "run: L lies 176.0 deg off the wind, deeper than the run angle 147.5 deg: starboard gybe at TWA "
+        "147.5 deg, heading 212.5 deg; 1600 m to go")
+    assert text(K.EV_GYBE_LAYLINE, 1.0, 0.0, 900.0, 147.5 * deg, 147.5 * deg, 10.3, 10.0, -1.0) == (
+        "gybe: downwind port layline of L reached, 10.3 m beyond >= margin 10.0 m; to port at TWA 147.5 deg, "
+        "heading 147.5 deg")
+    assert text(K.EV_GYBE_HEADER, -1.0, 0.0, 900.0, 150.0 * deg, 210.0 * deg, 6.1 * deg, 5.0 * deg).startswith(
+        "gybe: header 6.1 deg >= 5.0 deg; to starboard at TWA 150.0 deg")
+    assert text(K.EV_GYBE_SUPP + 2 * 2 + 1, 2.0, 1.0, 6.1 * deg, 5.0 * deg, 0.0, 0.0, 8.0, 20.0) == (
+        "gybe: header 6.1 deg >= 5.0 deg but only 8.0 s since the last gybe < 20 s")
+    assert text(K.EV_NAV_GYBE_END, -1.0, 6.2, 0.0) == "gybe over: on port 6.2 s after the request"
+    assert text(K.EV_DIRECT, 40.0, 0.1, 3.0, 2.9, 0.1, 6.0, 4.0, 10.0, 50.0, 147.5 * deg, 1.0).startswith(
+        "direct: within 50 m of the target on the run; 40 m")
+    # the rule numbers of the gybes are those of the upwind rules they mirror
+    from racelab.crew.fleet import _CONST
+    assert [_CONST[c]["rule"] for c in (K.EV_GYBE_BOUND, K.EV_GYBE_LAYLINE, K.EV_GYBE_HEADER)] == [1.0, 3.0, 2.0]

@@ -15,7 +15,7 @@ from __future__ import annotations
 import math
 
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from racelab.course import Leg, Line, Mark, bearing_to, distance_to_layline
@@ -981,3 +981,257 @@ def test_closed_loop_beat_with_the_real_helmsman(threshold_deg):
             assert e.values["header"] >= threshold_deg * DEG
     # no floods: a handful of navigator events per tack, not one per step
     assert len(nav_events(ev)) < 8 * (len(tacks) + 2)
+
+
+# --------------------------------------------------------------------------------------------------
+# the downwind strategy (racelab's): run angle, downwind laylines, headers, bounds, near the mark
+# --------------------------------------------------------------------------------------------------
+#
+# The run from W (0, 2000) to L at the origin (port rounding; no mark clearance), the wind from the
+# north, the VPP run angle 150 deg: on starboard the boat heads twd - 150 deg (210 deg), on port
+# twd + 150 deg. The port-gybe layline of L is the line through L at heading 150 deg (the heading a
+# port boat fetches L on), i.e. the points L - k (sin 150, cos 150); the starboard one mirrors it.
+
+RUN = 150.0 * DEG
+L_MARK = Mark(name="L", x=0.0, y=0.0, rounding="port")
+LEG_RUN = Leg(index=1, x0=0.0, y0=2000.0, target=L_MARK)
+DW = dict(mark_clearance=0.0)
+
+
+def dctx(t, twa_deg=150.0, *, run=RUN, **kw) -> NavContext:
+    kw.setdefault("leg", LEG_RUN)
+    return ctx(t, twa_deg, **kw)._replace(run_angle=run)
+
+
+def drun(nav, helm, steps):
+    out: list[Event] = []
+    for t, kw in steps:
+        out += nav.step(dctx(t, **kw), helm)
+    return out
+
+
+def dw_layline_point(gybe, k, d, twd=0.0):
+    """A point k [m] up the ``gybe`` layline of L from L, moved d [m] beyond it (away from the course
+    axis: the side from which the boat on the other gybe has overstood it)."""
+    o = 1.0 if gybe == "starboard" else -1.0
+    h = twd - o * RUN                                 # the heading that fetches L on that gybe
+    lx, ly = -k * math.sin(h), -k * math.cos(h)
+    nx, ny = -o * math.cos(h), o * math.sin(h)        # the normal pointing away from the axis
+    return lx + d * nx, ly + d * ny
+
+
+BAD_DOWNWIND_PARAMS = [("downwind", 1), ("downwind", "yes"), ("gybe_header_threshold", 0.0),
+                       ("gybe_header_threshold", 2.0), ("downwind_layline_margin", math.nan),
+                       ("downwind_layline_margin", 2000.0), ("min_gybe_interval", -1.0)]
+
+
+@pytest.mark.parametrize("name, value", BAD_DOWNWIND_PARAMS)
+def test_downwind_params_are_validated(name, value):
+    with pytest.raises(ConfigError) as e:
+        NavigatorParams(**{name: value})
+    assert name in str(e.value)
+
+
+def test_run_angle_out_of_range_is_an_error():
+    nav, helm = Navigator(NavigatorParams(**DW)), FakeHelm()
+    with pytest.raises(ConfigError, match="run_angle"):
+        nav.step(dctx(0.0, x=100.0, y=1500.0, run=80.0 * DEG), helm)
+
+
+@pytest.mark.parametrize("x, gybe", [(100.0, 1), (-100.0, -1)])
+def test_run_entry_sails_the_run_angle_on_the_gybe_closer_to_the_mark(x, gybe):
+    """L 176 deg off the wind, deeper than the run angle: heading mode at TWA 150 deg on the gybe whose
+    heading points closer to L (the side L lies on), not straight at L."""
+    nav, helm = Navigator(NavigatorParams(**DW)), FakeHelm()
+    ev = drun(nav, helm, [(0.0, dict(twa_deg=-150.0 * gybe, x=x, y=1500.0))])   # on the other gybe now
+    run_ev = nav_events(ev, "run")
+    assert nav.state == "run" and len(run_ev) == 1 and run_ev[0].values["rule"] == 8.0
+    assert run_ev[0].values["gybe"] == gybe and "deeper than the run angle 150.0 deg" in run_ev[0].detail
+    assert helm.requests("set_heading")[-1][1] == pytest.approx(float(wrap_pi(-gybe * RUN)))
+    # the heading then follows the wind at the run angle (re-sent past direct_heading_tolerance)
+    drun(nav, helm, [(1.0, dict(twa_deg=150.0 * gybe, twd_deg=3.0, x=x, y=1490.0))])
+    assert helm.requests("set_heading")[-1][1] == pytest.approx(float(wrap_pi(3.0 * DEG - gybe * RUN)))
+
+
+@pytest.mark.parametrize("params, run", [(dict(downwind=False), RUN), ({}, math.nan), ({}, math.pi)])
+def test_without_a_downwind_strategy_the_run_is_sailed_straight_at_the_mark(params, run):
+    nav, helm = Navigator(NavigatorParams(**DW, **params)), FakeHelm()
+    drun(nav, helm, [(0.0, dict(x=100.0, y=1500.0, run=run))])
+    assert nav.state == "direct"
+    assert helm.requests("set_heading")[-1][1] == pytest.approx(bearing_to(100.0, 1500.0, 0.0, 0.0))
+
+
+#: (case, params, d beyond the port-gybe layline [m], gybe expected)
+DW_LAYLINE_CASES = [
+    ("5 m beyond < margin 10 m: hold on", {}, 5.0, False),
+    ("12 m beyond >= margin 10 m: gybe", {}, 12.0, True),
+    ("margin 0: 1 m beyond gybes", dict(downwind_layline_margin=0.0), 1.0, True),
+    ("margin -20 m: gybe 15 m short of the layline", dict(downwind_layline_margin=-20.0), -15.0, True),
+]
+
+
+@pytest.mark.parametrize("case, params, d, gybes", DW_LAYLINE_CASES, ids=[c[0] for c in DW_LAYLINE_CASES])
+def test_downwind_layline_gybe(case, params, d, gybes):
+    nav, helm = Navigator(NavigatorParams(**DW, **params)), FakeHelm()
+    drun(nav, helm, [(0.0, dict(x=100.0, y=1500.0))])           # run on starboard
+    assert nav.state == "run" and nav._gybe_side == 1
+    x, y = dw_layline_point("port", 1000.0, d)
+    ev = drun(nav, helm, [(1.0, dict(x=x, y=y))])
+    g = nav_events(ev, "gybe")
+    if not gybes:
+        assert not g and nav.state == "run"
+        return
+    assert len(g) == 1 and g[0].values["rule"] == RULE_LAYLINE and g[0].values["layline"] == -1.0
+    assert g[0].values["distance_to_layline"] == pytest.approx(d, abs=1e-6)
+    assert g[0].detail.startswith("gybe: downwind port layline of L reached")
+    assert nav.state == "gybing" and nav.gybes == 1
+    assert helm.requests("set_heading")[-1][1] == pytest.approx(RUN)      # port gybe: twd + 150 deg
+
+
+def test_gybing_waits_for_the_new_gybe_then_the_interval_gates_the_next():
+    nav, helm = Navigator(NavigatorParams(**DW)), FakeHelm()
+    drun(nav, helm, [(0.0, dict(x=100.0, y=1500.0))])
+    x, y = dw_layline_point("port", 1000.0, 12.0)
+    drun(nav, helm, [(1.0, dict(x=x, y=y))])
+    n = len(helm.calls)
+    drun(nav, helm, [(2.0, dict(twa_deg=170.0, x=x, y=y))])     # still on starboard: turning
+    assert nav.state == "gybing" and len(helm.calls) == n
+    drun(nav, helm, [(3.0, dict(twa_deg=-150.0, x=-100.0, y=1400.0))])   # on port: the gybe is over
+    assert nav.state == "run" and nav._gybe_side == -1
+    # 10 s later beyond the starboard-gybe layline: the gybe back waits for min_gybe_interval
+    x2, y2 = dw_layline_point("starboard", 800.0, 15.0)
+    ev = drun(nav, helm, [(11.0, dict(twa_deg=-150.0, x=x2, y=y2)), (12.0, dict(twa_deg=-150.0, x=x2, y=y2))])
+    sup = nav_events(ev, "suppressed")
+    assert len(sup) == 1 and "only 10.0 s since the last gybe < 20 s" in sup[0].detail   # once per episode
+    assert not nav_events(ev, "gybe")
+    ev = drun(nav, helm, [(21.0, dict(twa_deg=-150.0, x=x2, y=y2))])
+    assert nav_events(ev, "gybe") and nav.gybes == 2
+
+
+def test_a_gybe_that_never_crosses_times_out_after_the_interval():
+    nav, helm = Navigator(NavigatorParams(**DW, min_gybe_interval=20.0)), FakeHelm()
+    drun(nav, helm, [(0.0, dict(x=100.0, y=1500.0))])
+    x, y = dw_layline_point("port", 1000.0, 12.0)
+    drun(nav, helm, [(1.0, dict(x=x, y=y)), (20.0, dict(x=x, y=y))])
+    assert nav.state == "gybing"
+    drun(nav, helm, [(21.0, dict(x=x, y=y))])
+    assert nav.state != "gybing"
+
+
+#: (case, gybe, twd shift [deg], gybe expected): downwind, the shift that makes the boat head up (away
+#: from L) is a header: on starboard the wind veering (D > 0), on port backing; the opposite of upwind
+DW_HEADER_CASES = [
+    ("starboard, veer 5.1: header, gybe", 1, 5.1, True),
+    ("starboard, veer 4.9: below the threshold", 1, 4.9, False),
+    ("starboard, back 8: a downwind lift", 1, -8.0, False),
+    ("port, back 5.1: header, gybe", -1, -5.1, True),
+    ("port, veer 8: a downwind lift", -1, 8.0, False),
+]
+
+
+@pytest.mark.parametrize("case, gybe, shift, gybes", DW_HEADER_CASES, ids=[c[0] for c in DW_HEADER_CASES])
+def test_downwind_header_gybe(case, gybe, shift, gybes):
+    nav, helm = Navigator(NavigatorParams(**DW)), FakeHelm()
+    x = 100.0 * gybe
+    drun(nav, helm, [(float(t), dict(twa_deg=150.0 * gybe, x=x, y=1500.0)) for t in range(11)])
+    assert nav.state == "run" and nav.twd_ref == pytest.approx(0.0)
+    ev = drun(nav, helm, [(11.0, dict(twa_deg=150.0 * gybe, twd_deg=shift, x=x, y=1490.0))])
+    g = nav_events(ev, "gybe")
+    assert bool(g) == gybes
+    if gybes:
+        assert g[0].values["rule"] == RULE_HEADER and g[0].values["header"] == pytest.approx(abs(shift) * DEG)
+        assert g[0].detail.startswith(f"gybe: header {abs(shift):.1f} deg >= 5.0 deg")
+        assert helm.requests("set_heading")[-1][1] == pytest.approx(float(wrap_pi(shift * DEG + gybe * RUN)))
+    # the downwind header is the negative of the upwind one (which rule 2 would tack on)
+    assert -nav.header == pytest.approx(gybe * shift * DEG) or gybes
+
+
+def test_downwind_header_geometry_the_boat_points_further_from_the_mark():
+    """Holding TWA 150 deg the heading is twd - s 150 deg; a downwind header (-header > 0) turns it
+    away from L (bearing 180 deg from straight upwind of it), a downwind lift towards it."""
+    for s in (1, -1):
+        for d in (-6.0, 6.0):
+            before = abs(float(wrap_pi(math.pi - (0.0 - s * RUN))))
+            after = abs(float(wrap_pi(math.pi - (d * DEG - s * RUN))))
+            downwind_header = s * d * DEG                # = -(upwind header) = s wrap(twd - twd_ref)
+            assert (after > before) == (downwind_header > 0.0)
+
+
+def test_max_lift_reference_follows_the_downwind_lifts():
+    nav, helm = Navigator(NavigatorParams(**DW, shift_reference="max_lift")), FakeHelm()
+    drun(nav, helm, [(float(t), dict(x=100.0, y=1500.0)) for t in range(11)])
+    ev = drun(nav, helm, [(11.0, dict(twd_deg=-4.0, x=100.0, y=1500.0))])    # backing: a lift on starboard
+    assert not nav_events(ev, "gybe") and nav.twd_ref == pytest.approx(-4.0 * DEG)
+    ev = drun(nav, helm, [(12.0, dict(twd_deg=1.5, x=100.0, y=1500.0))])     # 5.5 deg header from the best
+    assert nav_events(ev, "gybe")[0].values["header"] == pytest.approx(5.5 * DEG)
+
+
+def test_downwind_bounds_gybe_heading_out_and_hold_a_header_heading_in():
+    leg = Leg(index=1, x0=0.0, y0=2000.0, target=L_MARK, bound=200.0)
+    # on starboard (heading 210 deg: to the west) 250 m west of the axis: heading further out -> gybe
+    nav, helm = Navigator(NavigatorParams(**DW)), FakeHelm()
+    ev = drun(nav, helm, [(0.0, dict(x=-250.0, y=1500.0, leg=leg))])
+    assert nav.state == "run" and nav._gybe_side == -1              # L lies to port: port gybe first
+    nav2, helm2 = Navigator(NavigatorParams(**DW)), FakeHelm()
+    drun(nav2, helm2, [(0.0, dict(x=100.0, y=1500.0, leg=leg))])    # starboard
+    ev = drun(nav2, helm2, [(1.0, dict(x=-250.0, y=1500.0, leg=leg))])
+    g = nav_events(ev, "gybe")
+    assert len(g) == 1 and g[0].values["rule"] == RULE_BOUND and "outside bound 250.0 m > 200 m" in g[0].detail
+    # on port 250 m west, heading back in: 'bound' status; a downwind header is held (gybing heads out)
+    nav3, helm3 = Navigator(NavigatorParams(**DW)), FakeHelm()
+    ev = drun(nav3, helm3, [(float(t), dict(twa_deg=-150.0, x=-250.0, y=1500.0, leg=leg)) for t in range(11)])
+    assert nav3.state == "run" and nav_events(ev, "bound")
+    ev = drun(nav3, helm3, [(11.0, dict(twa_deg=-150.0, twd_deg=-6.0, x=-250.0, y=1495.0, leg=leg))])
+    hold = nav_events(ev, "hold")
+    assert len(hold) == 1 and "gybing would head further out of bounds" in hold[0].detail
+    assert not nav_events(ev, "gybe")
+
+
+@pytest.mark.parametrize("pos, why", [((10.0, 40.0), "within 50 m of the target on the run"),
+                                      ((450.0, 700.0), "fetching on starboard")])
+def test_run_hands_over_to_direct_near_the_mark_or_when_fetching(pos, why):
+    """Within direct_distance, or when L needs no more than the run angle on this gybe, rule 6 takes
+    over (heading straight at L); deeper again by direct_exit_tolerance: back to the run."""
+    nav, helm = Navigator(NavigatorParams(**DW)), FakeHelm()
+    drun(nav, helm, [(0.0, dict(x=100.0, y=1500.0))])
+    ev = drun(nav, helm, [(1.0, dict(x=pos[0], y=pos[1]))])
+    d = nav_events(ev, "direct")
+    assert nav.state == "direct" and len(d) == 1 and why in d[0].detail and d[0].values["rule"] == RULE_DIRECT
+    assert helm.requests("set_heading")[-1][1] == pytest.approx(bearing_to(pos[0], pos[1], 0.0, 0.0))
+    if why.startswith("fetching"):
+        # a shift puts L 2 deg deeper than the run angle: stay direct (hysteresis 3 deg); 4 deg: run
+        b = bearing_to(pos[0], pos[1], 0.0, 0.0)
+        for k, (deeper, state) in enumerate([(2.0, "direct"), (4.0, "run")]):
+            twd = float(wrap_pi(b + RUN + deeper * DEG))       # twa_needed = twd - b = 150 + deeper
+            drun(nav, helm, [(2.0 + k, dict(x=pos[0], y=pos[1], twd_deg=math.degrees(twd)))])
+            assert nav.state == state
+
+
+def test_new_downwind_leg_from_direct_mode_enters_the_run():
+    """Rounding W in direct mode, the next leg is the run: the run state replaces direct mode."""
+    nav, helm = Navigator(NavigatorParams(**DW)), FakeHelm(mode="heading")
+    drun(nav, helm, [(0.0, dict(twa_deg=100.0, x=5.0, y=1999.0, leg=LEG))])
+    assert nav.state == "direct"
+    nav.new_leg(LEG_RUN, 1.0)
+    ev = drun(nav, helm, [(1.0, dict(twa_deg=120.0, x=5.0, y=1990.0))])
+    assert nav.state == "run" and nav_events(ev, "run")
+
+
+@settings(max_examples=60, deadline=None)
+@given(x=st.floats(-600.0, 600.0), y=st.floats(100.0, 1900.0), twd=st.floats(-20.0, 20.0),
+       twa=st.sampled_from([140.0, 150.0, 160.0]))
+def test_downwind_decisions_mirror_about_the_wind_axis(x, y, twd, twa):
+    """Reflecting the situation about the wind axis (x -> -x, twd -> -twd, twa -> -twa, a starboard
+    rounding) gives the mirrored decisions: the same kinds and numbers, swapped gybes."""
+    def go(sign):
+        leg = Leg(index=1, x0=0.0, y0=2000.0, target=Mark(name="L", x=0.0, y=0.0,
+                                                          rounding="port" if sign > 0 else "starboard"))
+        nav, helm = Navigator(NavigatorParams(**DW)), FakeHelm()
+        ev = drun(nav, helm, [(0.0, dict(twa_deg=sign * twa, twd_deg=sign * twd, x=sign * x, y=y, leg=leg)),
+                              (1.0, dict(twa_deg=sign * twa, twd_deg=sign * twd, x=sign * 0.9 * x, y=y - 20.0, leg=leg))])
+        return [(e.kind, e.values.get("gybe")) for e in nav_events(ev)], nav.state, [c[1] for c in helm.requests("set_heading")]
+    assume(abs(x) > 1.0)            # dead downwind of L (TWA needed +-180 deg) the tie goes to starboard
+    a, b = go(1.0), go(-1.0)
+    assert [k for k, _ in a[0]] == [k for k, _ in b[0]] and a[1] == b[1]
+    assert all((ga is None and gb is None) or ga == -gb for (_, ga), (_, gb) in zip(a[0], b[0]))
+    assert a[2] == pytest.approx([-h for h in b[2]], abs=1e-9)

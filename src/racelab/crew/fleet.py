@@ -59,6 +59,8 @@ class FleetBoat:
     vpp: VppTailerParams = field(default_factory=VppTailerParams)
     tws_grid: np.ndarray               #: TWS grid of the VPP targets [m/s]
     beat: np.ndarray                   #: beat TWA on that grid [rad]
+    #: best-VMG run TWA on that grid [rad] (NaN where unknown); None = no downwind strategy (all NaN)
+    run: np.ndarray | None = None
     vmg_at_awa: np.ndarray             #: steady VMG at this crew's |awa_ref| on that grid [m/s]
     boat_length: float                 #: LOA [m]
     course: Course
@@ -205,6 +207,9 @@ class FleetCrew:
             f[K.FP_BOAT_LENGTH] = b.boat_length
             f[K.FP_OVERSTAND] = np.nan if nv.overstand_margin is None else nv.overstand_margin
             f[K.FP_RETURN_DIST] = np.nan if nv.return_distance is None else nv.return_distance
+            f[K.FP_DOWNWIND] = 1.0 if nv.downwind else 0.0
+            f[K.FP_GYBE_HEADER], f[K.FP_DW_LAYLINE_MARGIN] = nv.gybe_header_threshold, nv.downwind_layline_margin
+            f[K.FP_MIN_GYBE_INTERVAL] = nv.min_gybe_interval
             f[K.FP_PLAN_HOLD] = b.vpp.plan_hold
             f[K.FP_FIX_REEF], f[K.FP_FIX_FLAT], f[K.FP_FIX_TWIST] = b.fixed
             f[K.FP_TABLE_TWIST] = b.table.twist
@@ -255,10 +260,16 @@ class FleetCrew:
             si[K.IS_N_FIRST] = 1
             si[K.IS_D_PARTNER] = -1
             si[K.IS_N_RETURN] = 0
+            s[K.FS_N_T_GYBE] = -np.inf
+            si[K.IS_N_GYBE_SIDE] = 0
+            si[K.IS_N_GYBES] = 0
         self.fp, self.ip, self.fs, self.is_ = fp, ip, fs, is_
         self.legs = np.ascontiguousarray(np.concatenate(legs_rows))
         self.tws_grid = np.ascontiguousarray(grid)
-        self.beat_tab = np.ascontiguousarray(np.stack([np.asarray(b.beat, float) for b in boats]))
+        # beat angles, then run angles (the navigator's downwind strategy) on the TWS grid: (N, 2 * n_grid)
+        self.beat_tab = np.ascontiguousarray(np.stack([np.concatenate(
+            [np.asarray(b.beat, float), np.full(grid.size, np.nan) if b.run is None else np.asarray(b.run, float)])
+            for b in boats]))
         self.vmg_tab = np.ascontiguousarray(np.stack([np.asarray(b.vmg_at_awa, float) for b in boats]))
         nk = max(len(p.s) for p in PROFILES.values())
         self.prof_s = np.ones((len(PROFILES), nk))
@@ -467,7 +478,12 @@ EVENT_TABLE: dict[int, tuple] = {
                                                  if v[6] == 1 else
                                                  f"fetching by bearing away {_deg(v[4]):.1f} deg >= {_deg(v[9]):.1f} deg"
                                                  if v[6] == 2 else
-                                                 f"the target lies abaft the beam (TWA {_deg(v[2]):.0f} deg needed)")
+                                                 f"the target lies abaft the beam (TWA {_deg(v[2]):.0f} deg needed)"
+                                                 if v[6] == 3 else
+                                                 f"within {v[8]:.0f} m of the target on the run" if v[6] == 4 else
+                                                 f"fetching on {_TACK[int(v[10])]} at TWA {_deg(abs(v[2])):.1f} deg <= "
+                                                 f"run angle {_deg(v[9]):.1f} deg" if v[6] == 5 else
+                                                 "the leg is no longer a run")
                                    + f"; {v[0]:.0f} m ({v[0] / v[7]:.1f} lengths) from {_leg_target(c, i)}, heading "
                                      f"{_deg(v[1]) % 360:.1f} deg")),
     K.EV_DIRECT_OFF: ("navigator", "direct_off", ("twa_needed", "twa_close", "awa_ref", "dist_to_mark", "rule"),
@@ -549,16 +565,58 @@ EVENT_TABLE: dict[int, tuple] = {
                                            f"the beam across the wind (TWA {_deg(v[1]):.0f} deg needed, {v[5]:.0f} m "
                                            f"away): tack to head for it but only {v[3]:.1f} s since the last tack < "
                                            f"{v[4]:.0f} s")),
+    # the downwind strategy (navigator._run_step)
+    K.EV_RUN: ("navigator", "run", ("dist_to_mark", "twa_needed", "run_angle", "heading_ref", "gybe", "rule"),
+               lambda v, c, i: (f"run: {_leg_target(c, i)} lies {_deg(abs(v[1])):.1f} deg off the wind, deeper than "
+                                f"the run angle {_deg(v[2]):.1f} deg: {_TACK[int(v[4])]} gybe at TWA {_deg(v[2]):.1f} "
+                                f"deg, heading {_deg(v[3]) % 360:.1f} deg; {v[0]:.0f} m to go")),
+    K.EV_GYBE_BOUND: ("navigator", "gybe", ("gybe", "twd", "dist_to_mark", "run_angle", "heading_ref",
+                                            "lateral_offset", "bound"),
+                      lambda v, c, i: (f"gybe: outside bound {abs(v[5]):.1f} m > {v[6]:g} m, heading further out; "
+                                       f"{_gybe_to(v)}")),
+    K.EV_GYBE_LAYLINE: ("navigator", "gybe", ("gybe", "twd", "dist_to_mark", "run_angle", "heading_ref",
+                                              "distance_to_layline", "layline_margin", "layline"),
+                        lambda v, c, i: (f"gybe: downwind {_TACK[int(v[7])]} layline of {_leg_target(c, i)} reached, "
+                                         f"{v[5]:.1f} m beyond >= margin {v[6]:.1f} m; {_gybe_to(v)}")),
+    K.EV_GYBE_HEADER: ("navigator", "gybe", ("gybe", "twd", "dist_to_mark", "run_angle", "heading_ref", "header",
+                                             "header_threshold", "twd_ref", "twd_filtered"),
+                       lambda v, c, i: f"gybe: header {_deg(v[5]):.1f} deg >= {_deg(v[6]):.1f} deg; {_gybe_to(v)}"),
+    K.EV_NAV_GYBE_END: ("navigator", "gybe_end", ("gybe", "duration", "timeout"),
+                        lambda v, c, i: (f"gybe over: on {_TACK[int(v[0])]} {v[1]:.1f} s after the request"
+                                         + (" (timeout: not on it yet)" if v[2] else ""))),
+    K.EV_GYBE_HOLD_BOUND: ("navigator", "hold", ("rule", "header", "header_threshold", "twd_ref", "twd_filtered"),
+                           lambda v, c, i: (f"gybe: header {_deg(v[1]):.1f} deg >= {_deg(v[2]):.1f} deg ignored: gybing "
+                                            f"would head further out of bounds ({abs(v[5]):.1f} m > {v[6]:g} m)")),
 }
 #: constant values of an event kind (the rule number of a navigator tack)
 _CONST = {K.EV_TACK_BOUND: {"rule": float(K.R_BOUND)}, K.EV_TACK_LAYLINE: {"rule": float(K.R_LAYLINE)},
           K.EV_TACK_HEADER: {"rule": float(K.R_HEADER)}, K.EV_TACK_OVERSTOOD: {"rule": float(K.R_OVERSTOOD)},
-          K.EV_TACK_ABAFT: {"rule": float(K.R_OVERSTOOD)}}
+          K.EV_TACK_ABAFT: {"rule": float(K.R_OVERSTOOD)}, K.EV_GYBE_BOUND: {"rule": float(K.R_BOUND)},
+          K.EV_GYBE_LAYLINE: {"rule": float(K.R_LAYLINE)}, K.EV_GYBE_HEADER: {"rule": float(K.R_HEADER)}}
 _SUPP_RULE = (("lateral_offset", "bound", "", ""), ("distance_to_layline", "layline_margin", "layline", ""),
               ("header", "header_threshold", "twd_ref", "twd_filtered"))
 _SUPP_GATE = (("", "", "", "", ""), ("since_tack", "min_tack_interval", "", "", ""),
               ("vmg", "vmg_target", "vmg_fraction", "recovery_fraction", "since_tack"))
 _SUPP_WHY = ("outside bound, heading further out", "layline reached", "header")
+
+
+def _gybe_to(v):
+    return f"to {_TACK[-int(v[0])]} at TWA {_deg(v[3]):.1f} deg, heading {_deg(v[4]) % 360:.1f} deg"
+
+
+_GSUPP_RULE = (("lateral_offset", "bound", "", ""), ("distance_to_layline", "layline_margin", "layline", ""),
+               ("header", "header_threshold", "twd_ref", "twd_filtered"))
+
+
+def _gsupp_fmt(rk, gk):
+    def fmt(v, c, i):
+        why = (f"outside bound {abs(v[2]):.1f} m > {v[3]:g} m, heading further out" if rk == 0 else
+               f"downwind {_TACK[int(v[4])]} layline of {_leg_target(c, i)} reached, {v[2]:.1f} m beyond >= margin "
+               f"{v[3]:.1f} m" if rk == 1 else f"header {_deg(v[2]):.1f} deg >= {_deg(v[3]):.1f} deg")
+        g = ("the helm rejected the last request" if gk == 0 else
+             f"only {v[6]:.1f} s since the last gybe < {v[7]:.0f} s")
+        return f"gybe: {why} but {g}"
+    return fmt
 
 
 def _supp_fmt(rk, gk):
@@ -577,3 +635,9 @@ for _rk in range(3):
     for _gk in range(3):
         EVENT_TABLE[K.EV_SUPP + 3 * _rk + _gk] = ("navigator", "suppressed", ("rule",) + _SUPP_RULE[_rk] + _SUPP_GATE[_gk],
                                                   _supp_fmt(_rk, _gk))
+
+for _rk in range(3):
+    for _gk in range(2):
+        EVENT_TABLE[K.EV_GYBE_SUPP + 2 * _rk + _gk] = (
+            "navigator", "suppressed", ("rule", "gybe") + _GSUPP_RULE[_rk]
+            + (("", "") if _gk == 0 else ("since_gybe", "min_gybe_interval")), _gsupp_fmt(_rk, _gk))

@@ -50,7 +50,8 @@ DIRECT_HEADING_TOL SETTLE_TIME SHIFT_FILTER BOAT_LENGTH
 PLAN_HOLD FIX_REEF FIX_FLAT FIX_TWIST TABLE_TWIST
 HP_PHI_REF HP_KP HP_KI HP_KD HP_FLAT_MIN HP_REEF_MIN HP_TRIM_RATE HP_TWIST
 IA_SKILL IA_TACK_DIST IA_DUCK_CLEAR IA_CLEAR_AIR_DEFICIT IA_CLEAR_AIR_TIME IA_COVER_RANGE
-OVERSTAND RETURN_DIST""".split()
+OVERSTAND RETURN_DIST
+DOWNWIND GYBE_HEADER DW_LAYLINE_MARGIN MIN_GYBE_INTERVAL""".split()
 for _k, _n in enumerate(_names_fp):
     globals()["FP_" + _n] = _k
 NFP = len(_names_fp)
@@ -69,7 +70,8 @@ T_CHANGE DEPOWER HP_INTEG HP_PREV
 N_TWD_REF N_TWD_F N_HEADER N_T_TACK_END N_T_RECOV N_C_T0 N_C_S N_C_C N_F_S N_F_C N_T_PREV N_RETRY
 N_TWA_CLOSE N_HEAD_SENT N_AWA_MAG
 P_T P_BEARING P_LENGTH
-D_AWA_MAG D_T0 SH_T0 BLOCK""".split()
+D_AWA_MAG D_T0 SH_T0 BLOCK
+N_T_GYBE""".split()
 for _k, _n in enumerate(_names_fs):
     globals()["FS_" + _n] = _k
 NFS = len(_names_fs)
@@ -78,7 +80,7 @@ NFS = len(_names_fs)
 _names_is = """MODE HAS_PREV HAS_LAST M_KIND PLAN HP_PHASE HP_HAS_PREV
 N_STATE N_SIDE N_RECOVERING N_TACKS N_COLLECT N_C_N N_HAS_FILT N_ACTIVE N_NOW N_FIRST N_EXPECTED
 LEG PENDING D_PARTNER IA_ACTIVE IA_NOW
-N_RETURN""".split()
+N_RETURN N_GYBE_SIDE N_GYBES""".split()
 for _k, _n in enumerate(_names_is):
     globals()["IS_" + _n] = _k
 NIS = len(_names_is)
@@ -87,6 +89,7 @@ NIS = len(_names_is)
 M_AWA, M_HEADING, M_TACK_PID, M_TACK_PRESC = 0, 1, 2, 3
 # navigator states (navigator.STATES order) + the fleet's duck state
 N_BEAT, N_TACKING, N_DIRECT, N_DUCK = 0, 1, 2, 3
+N_RUN, N_GYBING = 4, 5   # navigator.STATES 'run', 'gybing' (the downwind strategy)
 # tailers
 T_VPP, T_FIXED, T_HEEL = 0, 1, 2
 T_DUAL = 3             # tailer.DualTailer (paper section 6.2c)
@@ -94,6 +97,7 @@ T_DUAL = 3             # tailer.DualTailer (paper section 6.2c)
 R_BOUND, R_HEADER, R_LAYLINE, R_RECOVERY, R_APPROACH, R_DIRECT = 1, 2, 3, 4, 5, 6
 R_OVERSTOOD = 7       # navigator.RULE_OVERSTOOD (racelab's rule 7: overstood / passed-mark recovery)
 _RULE7_MAX_TWA = 85.0 * (math.pi / 180.0)   # navigator.RULE7_MAX_TWA
+R_DOWNWIND = 8        # navigator.RULE_DOWNWIND (the run entry)
 # leg table columns
 _names_leg = "X0 Y0 X1 Y1 BEARING LENGTH BOUND IS_LINE LX1 LY1 LX2 LY2 SIG FAVOURED INDEX LAST_ABEAM".split()
 for _k, _n in enumerate(_names_leg):
@@ -154,6 +158,14 @@ EV_REJ_GYBE_NOOBS = 102
 EV_REJ_GYBE_UPWIND = 103
 EV_GYBE_SWITCH = 104
 EV_GYBE_END = 105
+# the navigator's downwind strategy (navigator._run_step)
+EV_RUN = 110
+EV_GYBE_BOUND = 111
+EV_GYBE_LAYLINE = 112
+EV_GYBE_HEADER = 113
+EV_GYBE_SUPP = 114    # + 2 * (rule index: bound 0, layline 1, header 2) + gate (retry 0, interval 1)
+EV_GYBE_HOLD_BOUND = 120
+EV_NAV_GYBE_END = 121
 NV = 16               #: values per event record
 
 # episode bits of the navigator's "once" status events (navigator._once keys)
@@ -164,6 +176,8 @@ B_BOUND = 1 << 3
 B_SUPP0 = 4           # bits 4..12: suppressed (rule, gate)
 B_HOLD0 = 13          # bits 13..15: hold (fetching, approach, bound)
 B_SUPP_ABAFT0 = 16    # bits 16..17: suppressed rule-7 tack towards a target abaft the beam (gate)
+B_GSUPP0 = 18         # bits 18..23: suppressed gybe (rule, gate)
+B_GHOLD = 1 << 24     # a downwind header held: gybing would head further out of bounds
 # interaction episode bits (a separate mask)
 BI_XHOLD = 1 << 0
 BI_SUPP = 1 << 1
@@ -781,6 +795,123 @@ def _suppressed(fp, is_, i, t, rule_k, gate, since, frac, vmg, vmg_t, rv, E):
     nav_once(is_, bit, E, i, code, t, (rule, rv[0], rv[1], rv[2], rv[3], g[0], g[1], g[2], g[3], g[4]))
 
 
+# ---- the downwind strategy (navigator._deep, _to_run, _gybe, _run_step) ----------------------------
+
+@_kernel()
+def nav_deep(fp, i, run_a, upwind, returning, twa_needed, dist, margin):
+    """navigator._deep: the run strategy applies (an out-of-range run angle counts as none here; the
+    reference raises)."""
+    if fp[i, FP_DOWNWIND] == 0.0 or run_a != run_a or not (run_a > _PI / 2 and run_a <= _PI):
+        return False
+    return (not upwind) and (not returning) and abs(twa_needed) > run_a + margin and dist > fp[i, FP_DIRECT_DISTANCE]
+
+
+@_kernel()
+def nav_to_run(fp, fs, is_, i, t, twd, twa_needed, run_a, dist, bl, E):
+    """navigator._to_run: heading mode at the run angle on the gybe of the target's side."""
+    ev_n, ev_b, ev_c, ev_t, ev_v = E
+    side = 1 if math.copysign(1.0, twa_needed) > 0.0 else -1
+    h = wrap(twd - side * run_a)
+    fs[i, FS_N_AWA_MAG] = _awa_magnitude(fs, i)
+    emit(ev_n, ev_b, ev_c, ev_t, ev_v, i, EV_RUN, t, (dist, twa_needed, run_a, h, float(side), float(R_DOWNWIND), bl))
+    if not helm_set_heading(fs, is_, i, h, t, E):
+        fs[i, FS_N_RETRY] = t + max(fp[i, FP_MIN_TACK_INTERVAL], 1.0)
+        return False
+    is_[i, IS_N_STATE] = N_RUN
+    is_[i, IS_N_GYBE_SIDE] = side
+    fs[i, FS_N_HEAD_SENT] = h
+    fs[i, FS_N_TWA_CLOSE] = _NAN
+    return True
+
+
+@_kernel()
+def nav_gybe(fp, fs, is_, i, t, code, rk, twd, dist, run_a, vals, E):
+    """navigator._gybe: rule ``rk`` (0 bound, 1 layline, 2 header) gybes in heading mode, or reports the
+    gybe suppressed (retry 0, interval 1); True when accepted."""
+    ev_n, ev_b, ev_c, ev_t, ev_v = E
+    s = is_[i, IS_N_GYBE_SIDE]
+    since = t - fs[i, FS_N_T_GYBE]
+    gate = -1
+    if t < fs[i, FS_N_RETRY]:
+        gate = 0
+    elif since < fp[i, FP_MIN_GYBE_INTERVAL]:
+        gate = 1
+    rule = float(R_BOUND if rk == 0 else (R_LAYLINE if rk == 1 else R_HEADER))
+    if gate >= 0:
+        nav_once(is_, 1 << (B_GSUPP0 + 2 * rk + gate), E, i, EV_GYBE_SUPP + 2 * rk + gate, t,
+                 (rule, float(s), vals[0], vals[1], vals[2], vals[3], since, fp[i, FP_MIN_GYBE_INTERVAL]))
+        return False
+    h = wrap(twd + s * run_a)
+    emit(ev_n, ev_b, ev_c, ev_t, ev_v, i, code, t, (float(s), twd, dist, run_a, h, vals[0], vals[1], vals[2], vals[3]))
+    if not helm_set_heading(fs, is_, i, h, t, E):
+        fs[i, FS_N_RETRY] = t + max(fp[i, FP_MIN_TACK_INTERVAL], 1.0)
+        return False
+    is_[i, IS_N_STATE] = N_GYBING
+    is_[i, IS_N_GYBES] += 1
+    is_[i, IS_N_GYBE_SIDE] = -s
+    fs[i, FS_N_T_GYBE] = t
+    fs[i, FS_N_HEAD_SENT] = h
+    fs[i, FS_N_TWD_REF] = _NAN
+    is_[i, IS_N_COLLECT] = 0
+    fs[i, FS_N_HEADER] = _NAN
+    return True
+
+
+@_kernel()
+def nav_run(fp, fs, is_, i, t, twd, twd_f, heading, aim, twa, twa_needed, dist, run_a, beta, upwind, returning,
+            offset, bound, leg_bearing, bl, E):
+    """navigator._run_step: back to direct (near the target, fetching it, no longer a run), downwind rules
+    3 (layline), 1 (bounds), 2 (header), else hold the run angle on this gybe."""
+    ev_n, ev_b, ev_c, ev_t, ev_v = E
+    s = is_[i, IS_N_GYBE_SIDE]
+    fetch = math.copysign(1.0, twa_needed) == s and abs(twa_needed) <= run_a
+    if not nav_deep(fp, i, run_a, upwind, returning, twa_needed, dist, -_PI) or fetch:
+        if t >= fs[i, FS_N_RETRY]:
+            why = 4.0 if dist <= fp[i, FP_DIRECT_DISTANCE] else (5.0 if fetch else 6.0)
+            fs[i, FS_N_AWA_MAG] = _awa_magnitude(fs, i)
+            emit(ev_n, ev_b, ev_c, ev_t, ev_v, i, EV_DIRECT, t,
+                 (dist, aim, twa_needed, twa, abs(twa_needed) - abs(twa), float(R_DIRECT), why, bl,
+                  fp[i, FP_DIRECT_DISTANCE], run_a, float(s)))
+            if not helm_set_heading(fs, is_, i, aim, t, E):
+                fs[i, FS_N_RETRY] = t + max(fp[i, FP_MIN_TACK_INTERVAL], 1.0)
+            else:
+                is_[i, IS_N_STATE] = N_DIRECT
+                fs[i, FS_N_TWA_CLOSE] = beta
+                fs[i, FS_N_HEAD_SENT] = aim
+        return
+    # downwind rule 3: the other gybe's layline
+    q = -s * twa_needed
+    if q > 0.0:
+        d = dist * math.sin(run_a - q)
+        if d >= fp[i, FP_DW_LAYLINE_MARGIN]:
+            nav_gybe(fp, fs, is_, i, t, EV_GYBE_LAYLINE, 1, twd, dist, run_a,
+                     (d, fp[i, FP_DW_LAYLINE_MARGIN], float(-s), _NAN), E)
+            return
+    # downwind rule 1: bounds
+    outside = bound == bound and abs(offset) > bound
+    heading_out = outside and (1 if offset > 0 else -1) * math.sin(heading - leg_bearing) > 0.0
+    if outside and heading_out:
+        if nav_gybe(fp, fs, is_, i, t, EV_GYBE_BOUND, 0, twd, dist, run_a, (offset, bound, _NAN, _NAN), E):
+            return
+    elif outside:
+        nav_once(is_, B_BOUND, E, i, EV_BOUND, t, (offset, bound, float(R_BOUND)))
+    # downwind rule 2: header (+ = the boat must head up, away from the target)
+    h = -fs[i, FS_N_HEADER]
+    ref = fs[i, FS_N_TWD_REF]
+    if ref == ref and h >= fp[i, FP_GYBE_HEADER]:
+        if outside and not heading_out:
+            nav_once(is_, B_GHOLD, E, i, EV_GYBE_HOLD_BOUND, t,
+                     (float(R_BOUND), h, fp[i, FP_GYBE_HEADER], ref, twd_f, offset, bound))
+        elif nav_gybe(fp, fs, is_, i, t, EV_GYBE_HEADER, 2, twd, dist, run_a, (h, fp[i, FP_GYBE_HEADER], ref, twd_f), E):
+            return
+    # hold the run angle on this gybe
+    hd = wrap(twd - s * run_a)
+    hs = fs[i, FS_N_HEAD_SENT]
+    if hs != hs or abs(wrap(hd - hs)) >= fp[i, FP_DIRECT_HEADING_TOL]:
+        if helm_set_heading(fs, is_, i, hd, t, E):
+            fs[i, FS_N_HEAD_SENT] = hd
+
+
 @_kernel()
 def nav_step(fp, ip, fs, is_, legs, tws_grid, beat_tab, vmg_tab, i, t, x, y, heading, u, v, yaw_rate, tws, twd,
              twa, awa, ia_code, ia_part, ia_v, E):
@@ -792,6 +923,7 @@ def nav_step(fp, ip, fs, is_, legs, tws_grid, beat_tab, vmg_tab, i, t, x, y, hea
     ng = tws_grid.size
     beta = np_interp(tws, tws_grid, beat_tab[i], ng)
     target_vmg = np_interp(tws, tws_grid, vmg_tab[i], ng)
+    run_a = np_interp(tws, tws_grid, beat_tab[i, ng:], ng)     # the run angles follow the beat angles
     bl = fp[i, FP_BOAT_LENGTH]
     # time step and the (filtered) TWD
     dt = 0.0 if fs[i, FS_N_T_PREV] != fs[i, FS_N_T_PREV] else t - fs[i, FS_N_T_PREV]
@@ -823,6 +955,16 @@ def nav_step(fp, ip, fs, is_, legs, tws_grid, beat_tab, vmg_tab, i, t, x, y, hea
         is_[i, IS_N_RECOVERING] = 1
         fs[i, FS_N_T_RECOV] = t
         nav_start_reference(fs, is_, i, t, 1 if twa >= 0.0 else -1)
+    # 0b. a gybe in progress (heading mode: over once the boat is on the new gybe)
+    if is_[i, IS_N_STATE] == N_GYBING:
+        over = (1 if twa >= 0.0 else -1) == is_[i, IS_N_GYBE_SIDE]
+        if not over and t - fs[i, FS_N_T_GYBE] < fp[i, FP_MIN_GYBE_INTERVAL]:
+            is_[i, IS_N_NOW] |= is_[i, IS_N_ACTIVE]
+            is_[i, IS_IA_NOW] |= is_[i, IS_IA_ACTIVE]
+            return
+        is_[i, IS_N_STATE] = N_RUN
+        emit(ev_n, ev_b, ev_c, ev_t, ev_v, i, EV_NAV_GYBE_END, t,
+             (float(is_[i, IS_N_GYBE_SIDE]), t - fs[i, FS_N_T_GYBE], 0.0 if over else 1.0))
 
     # geometry (navigator._geometry), after rule 7b's return latch (navigator._return_latch)
     lg = legs[ip[i, IP_LEG_OFF] + min(is_[i, IS_LEG], ip[i, IP_N_LEGS] - 1)]
@@ -877,7 +1019,9 @@ def nav_step(fp, ip, fs, is_, legs, tws_grid, beat_tab, vmg_tab, i, t, x, y, hea
                  (fs[i, FS_N_TWD_REF], float(is_[i, IS_N_C_N]), t - fs[i, FS_N_C_T0], float(is_[i, IS_N_SIDE])))
     if fs[i, FS_N_TWD_REF] == fs[i, FS_N_TWD_REF]:
         fs[i, FS_N_HEADER] = -is_[i, IS_N_SIDE] * wrap(twd_f - fs[i, FS_N_TWD_REF])
-        if ip[i, IP_MAX_LIFT] == 1 and fs[i, FS_N_HEADER] < 0.0:
+        st0 = is_[i, IS_N_STATE]
+        lift = -fs[i, FS_N_HEADER] if (st0 == N_RUN or st0 == N_GYBING) else fs[i, FS_N_HEADER]
+        if ip[i, IP_MAX_LIFT] == 1 and lift < 0.0:
             fs[i, FS_N_TWD_REF] = twd_f
             fs[i, FS_N_HEADER] = 0.0
     else:
@@ -908,8 +1052,15 @@ def nav_step(fp, ip, fs, is_, legs, tws_grid, beat_tab, vmg_tab, i, t, x, y, hea
         if _right_of_way(fp, ip, fs, is_, i, t, s, twd, vmg, vmg_t, dist, ia_code, ia_part, ia_v, E):
             return
 
-    # 1. direct-mode upkeep
+    # 1. the run strategy, direct-mode upkeep
+    if st == N_RUN:
+        nav_run(fp, fs, is_, i, t, twd, twd_f, heading, aim, twa, twa_needed, dist, run_a, beta, upwind, returning,
+                offset, bound, lg[L_BEARING], bl, E)
+        return
     if st == N_DIRECT:
+        if nav_deep(fp, i, run_a, upwind, returning, twa_needed, dist, fp[i, FP_DIRECT_EXIT_TOL]) and t >= fs[i, FS_N_RETRY]:
+            nav_to_run(fp, fs, is_, i, t, twd, twa_needed, run_a, dist, bl, E)
+            return
         close = fs[i, FS_N_TWA_CLOSE] if fs[i, FS_N_TWA_CLOSE] == fs[i, FS_N_TWA_CLOSE] else beta
         need = s * twa_needed if upwind and not returning else abs(twa_needed)
         lost = need < close - fp[i, FP_DIRECT_EXIT_TOL] and dist > fp[i, FP_DIRECT_COMMIT]
@@ -942,7 +1093,10 @@ def nav_step(fp, ip, fs, is_, legs, tws_grid, beat_tab, vmg_tab, i, t, x, y, hea
         bear = 0.0
         twa_close = 0.0
         if not upwind:
-            if abs(twa_needed) >= beta:
+            if nav_deep(fp, i, run_a, upwind, returning, twa_needed, dist, 0.0):
+                if nav_to_run(fp, fs, is_, i, t, twd, twa_needed, run_a, dist, bl, E):
+                    return
+            elif abs(twa_needed) >= beta:
                 go = True
                 why = 0.0
                 bear = abs(twa_needed) - abs(twa)

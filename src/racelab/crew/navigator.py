@@ -2,7 +2,8 @@ r"""The automatic navigator (paper section 6.3(a)): race strategy on one boat, a
 
 Each control step :meth:`Navigator.step` looks at the boat (a :class:`NavContext`) and, through the
 helm's requests (``tack``, ``set_heading``, ``set_awa_ref``; :class:`~racelab.crew.base.HelmLike`),
-applies the paper's six rules, and a seventh of racelab's (not in [1]):
+applies the paper's six rules, a seventh of racelab's (not in [1]), and racelab's downwind strategy
+(the upwind rules mirrored onto runs; see "Downwind strategy" below):
 
 1. **bounds** -- on upwind legs keep within ``bound`` of the course axis: outside it and heading
    further out, tack;
@@ -34,6 +35,13 @@ States (:attr:`Navigator.state`) and transitions, each with the :class:`~racelab
               or off-wind leg with the target fetchable->  direct    'direct'  (+ helm 'mode')
     direct  --the target moved above close-hauled,
               farther than direct_commit_distance------->  beat      'direct_off' (+ helm 'mode')
+    beat    --off-wind leg, the target deeper than the
+              run angle, farther than direct_distance--->  run       'run'     (+ helm 'mode')
+    direct  --the same, deeper by direct_exit_tolerance-->  run       'run'
+    run     --downwind rule 3, 1 or 2 fires------------->  gybing    'gybe'    (a heading setpoint)
+    gybing  --on the new gybe, or min_gybe_interval----->  run       'gybe_end'
+    run     --within direct_distance, fetching on this
+              gybe, or no longer a run----------------->  direct    'direct'  (rule 6)
     any     --new_leg(leg, t)-------------------------->  (same)    'new_leg'
 
 The rule-7 return latch (:attr:`Navigator.returning`) is a flag beside the state, like rule 4's
@@ -51,8 +59,10 @@ recovering: VMG 78 % < 90 %"). Every event carries the numbers behind it in ``va
 
 Priority, evaluated each step in this order (the first that acts ends the step):
 
-0. a tack in progress (the helm's ``tacking``): wait; nothing else is evaluated;
-1. direct-mode upkeep (update the heading setpoint, or leave direct mode);
+0. a tack in progress (the helm's ``tacking``): wait; nothing else is evaluated; likewise a gybe in
+   progress (state ``gybing``);
+1. the run state's step (downwind rules, below); direct-mode upkeep (update the heading setpoint, or
+   leave direct mode; or enter the run state);
 2. rule 6, enter direct mode;
 3. rule 1, bounds (gated by ``min_tack_interval`` only: the paper calls crossing the bound "too
    risky", so safety is not made to wait for the VMG to recover);
@@ -105,6 +115,58 @@ mark lying abaft the beam across the wind). Rule 7 closes both holes; it is race
 ``overstand_margin = None`` turns 7a off; ``return_distance = None`` turns 7b off (the navigator of
 racelab <= session 2).
 
+Downwind strategy (racelab's, not in [1])
+-----------------------------------------
+A run is sailed like a beat turned upside down. With :math:`r` = ``NavContext.run_angle`` (the
+VPP's best-VMG run TWA at the current TWS, in (pi/2, pi]; NaN = unknown, no strategy) and
+:math:`n` = ``twa_needed`` (the TWA that points at the aim point):
+
+* **entry (state 'run', ``RULE_DOWNWIND`` = 8).** On an off-wind leg, not returning (rule 7b), farther
+  than ``direct_distance``, with :math:`|n| > r` (the target deeper than the run angle), the boat
+  sails heading mode at the TWA setpoint :math:`r` (heading ``twd - s r``, re-sent when it moves by
+  ``direct_heading_tolerance``) on the gybe :math:`s = \operatorname{sign}(n)` whose heading points
+  closer to the target (:math:`|n| - r` off it instead of :math:`2\pi - |n| - r`). From direct mode
+  the entry needs :math:`|n| > r +` ``direct_exit_tolerance`` (hysteresis against the exit below).
+* **rule 6 mirror (back to 'direct').** Within ``direct_distance`` of the target, when the target
+  needs no more than the run angle on this gybe (:math:`\operatorname{sign}(n) = s`,
+  :math:`|n| \le r`: fetching it), or when the leg is no longer a run: direct mode, so that the
+  rounding is exactly that of rules 1-7.
+* **rule 3 mirror, downwind laylines.** The layline of gybe :math:`o` is the line through the target
+  along the heading ``twd - o r`` that fetches it on that gybe. A boat on gybe :math:`s` has
+  reached the other gybe's layline (:math:`o = -s`) when the target lies on that side,
+  :math:`q = -s\,n > 0`, and :math:`d = D \sin(r - q) \ge` ``downwind_layline_margin`` (:math:`D`
+  the distance to the aim point; :math:`d` is the signed distance beyond that layline): gybe (``rule
+  = 3``). At the layline no header gybe is evaluated, as upwind.
+* **rule 1 mirror, bounds.** Outside the bound and heading further out: gybe (``rule = 1``); outside
+  and heading in: the 'bound' status; a header gybe is then held ('hold').
+* **rule 2 mirror, headers.** Holding the TWA, the heading is ``twd - s r``; with the shift
+  :math:`\Delta = \mathrm{wrap}(\mathrm{twd} - \mathrm{twd}_{ref})` the target (near bearing
+  :math:`\mathrm{twd}_{ref} + \pi`) is :math:`\pi - r + s\Delta` off the bow: a shift with
+  :math:`s\Delta > 0` (starboard gybe: the wind veers; port: it backs) makes the boat head up, away
+  from the target -- downwind the unfavourable shift, the one to gybe on. So the downwind header is
+
+  .. math::  \mathrm{header}_{dw} = s\,\mathrm{wrap}(\mathrm{twd} - \mathrm{twd}_{ref}) = -\mathrm{header},
+
+  the upwind lift (sailors: "gybe on the lifts"). Gybe (``rule = 2``) when it reaches
+  ``gybe_header_threshold``; ``'max_lift'`` follows the downwind lifts (header > 0) on a run. The
+  reference is rule 2's (settled on each gybe).
+* **rule 4 mirror, interval.** No gybe within ``min_gybe_interval`` of the last gybe request
+  ('suppressed', once per episode: "gybe: header 6.1 deg >= 5.0 deg but only 8.0 s since the last gybe
+  < 20 s"). A heading-mode gybe costs little speed, so there is no VMG gate.
+* **the gybe.** A heading setpoint on the other gybe at the run angle (``twd + s r``); state
+  'gybing' until the observed TWA is on the new gybe (or ``min_gybe_interval`` has passed), then
+  'gybe_end'. In heading mode a gybe is a heading change for the helmsman (as in direct mode); the
+  run stays in heading mode so that the hand-over to rule 6's direct mode needs no mode switch, and
+  a TWA setpoint does not move with the boat speed as an AWA setpoint would.
+
+Order within the run state: rule 6 mirror, rule 3 mirror, rule 1 mirror, rule 2 mirror, else hold
+the run angle. Events: "run: L lies 176.0 deg off the wind, deeper than the run angle 147.5 deg:
+starboard gybe at TWA 147.5 deg, heading 212.5 deg; 1600 m to go", "gybe: downwind port layline of L
+reached, 10.3 m beyond >= margin 10.0 m; to port at TWA 147.5 deg, heading 147.5 deg", "gybe: header
+6.1 deg >= 5.0 deg; ...", "direct: fetching on starboard at TWA 146.2 deg <= run angle 147.5 deg;
+...", "direct: within 50 m of the target on the run; ...". ``downwind = False`` (or a NaN run angle)
+gives the navigator of session 3 back.
+
 Header sign
 -----------
 With racelab's signs (:mod:`racelab.physics`) ``twa = wrap(twd - heading)``, so a helmsman holding
@@ -153,8 +215,9 @@ Implementation choices (not in [1])
   rounding), so that the rounding gate ray (:func:`racelab.course.passed_mark`) is crossed cleanly.
 * Off-wind legs (the leg is not UPWIND by :func:`racelab.course.leg_type` at the current TWD): the
   navigator sails straight to the target in heading mode whenever it lies at least ``beat_angle``
-  off the wind; otherwise it beats to it (rules 2-4; rules 1 and 5 are upwind-only). There is no
-  downwind strategy (gybing on shifts, downwind laylines) in [1] and none here.
+  off the wind and no deeper than the VPP run angle; deeper, the downwind strategy sails the run
+  (below); above ``beat_angle`` it beats to it (rules 2-4; rules 1 and 5 are upwind-only). [1] has no
+  downwind strategy.
 * The VMG for rule 4 is the velocity made good into the wind, ``u cos(twa) + v sin(twa)`` (surge and
   sway in horizontal body axes). The target VMG is ``NavContext.target_vmg``, else the observation's
   ``vmg_target``; when neither is finite only the interval is checked. ``recovery_timeout`` declares
@@ -191,7 +254,7 @@ from racelab.units import wrap_pi
 _DEG = math.pi / 180.0
 
 #: Navigator states (:attr:`Navigator.state`).
-STATES = ("beat", "tacking", "direct")
+STATES = ("beat", "tacking", "direct", "run", "gybing")
 #: Allowed ``NavigatorParams.shift_reference`` values.
 SHIFT_REFERENCES = ("settled", "max_lift")
 #: Allowed ``NavigatorParams.favoured_layline`` values.
@@ -200,6 +263,9 @@ FAVOURED_LAYLINES = ("rounding", "opposite", "port", "starboard", "none")
 RULE_BOUND, RULE_HEADER, RULE_LAYLINE, RULE_RECOVERY, RULE_APPROACH, RULE_DIRECT = 1, 2, 3, 4, 5, 6
 #: racelab's rule 7 (not in [1]): overstood / passed-mark recovery (see the module docstring)
 RULE_OVERSTOOD = 7
+#: racelab's downwind strategy (not in [1]): the 'run' entry; its gybes carry the number of the upwind rule
+#: they mirror (RULE_BOUND, RULE_HEADER, RULE_LAYLINE; see "Downwind strategy" in the module docstring)
+RULE_DOWNWIND = 8
 #: |awa_ref| restored after direct mode when the helm exposes none [rad] (the paper's Table 1 helm).
 #: rule 7 asks for a tack only at |TWA| below this [rad]: the helm tacks only from |TWA| < 90 deg on
 #: its previous observation, and a boat still heading up from a run (after direct mode) must not
@@ -286,6 +352,16 @@ class NavigatorParams:
     #: point this far behind the gate line and this far to the rounding side of the mark [m];
     #: None = no return (nor the rule-7 tack and direct entry for a mark abaft the beam)
     return_distance: float | None = 50.0
+    #: downwind strategy (racelab's): on a leg whose target lies deeper than the VMG-run angle, sail
+    #: the run angle and gybe on laylines, headers and bounds; False = straight at the target (session 3)
+    downwind: bool = True
+    #: downwind rule 2: gybe on a downwind header (a shift that makes the boat head up, away from the
+    #: leeward mark) of at least this [rad]
+    gybe_header_threshold: float = 5.0 * _DEG
+    #: downwind rule 3: gybe this far beyond the other gybe's downwind layline [m] (< 0: short of it)
+    downwind_layline_margin: float = 10.0
+    #: downwind rule 4: no new gybe before this long after the last gybe request [s]
+    min_gybe_interval: float = 20.0
 
     def __post_init__(self):
         check_range("header_threshold", self.header_threshold, 0.0, math.pi / 2, lo_open=True, unit="rad")
@@ -312,6 +388,11 @@ class NavigatorParams:
         check_range("shift_filter_time", self.shift_filter_time, 0.0, 600.0, unit="s")
         _opt("overstand_margin", self.overstand_margin, 0.0, 1000.0, unit="m")
         _opt("return_distance", self.return_distance, 0.0, 1.0e4, lo_open=True, unit="m")
+        if not isinstance(self.downwind, bool):
+            raise ConfigError("downwind", f"must be True or False, got {self.downwind!r}")
+        check_range("gybe_header_threshold", self.gybe_header_threshold, 0.0, math.pi / 2, lo_open=True, unit="rad")
+        check_range("downwind_layline_margin", self.downwind_layline_margin, -1000.0, 1000.0, unit="m")
+        check_range("min_gybe_interval", self.min_gybe_interval, 0.0, 3600.0, unit="s")
 
 
 class NavContext(NamedTuple):
@@ -325,6 +406,9 @@ class NavContext(NamedTuple):
     beat_angle: float    #: the yacht's best-VMG beat TWA at the current TWS, from the VPP (> 0) [rad]
     target_vmg: float    #: target upwind VMG from the VPP [m/s]; NaN = unknown
     boat_length: float   #: [m] (distances are also reported in boat lengths)
+    #: the yacht's best-VMG run TWA at the current TWS, from the VPP, in (pi/2, pi] [rad]; NaN = unknown
+    #: (no downwind strategy)
+    run_angle: float = math.nan
 
 
 class _Geo(NamedTuple):
@@ -382,6 +466,9 @@ class Navigator:
         self.t_tack_end: float = -math.inf     #: when the last tack ended [s]
         self._t_recovering: float | None = None  # when the recovering latch was set (timeout origin)
         self.tacks: int = 0                    #: tacks the navigator called
+        self.gybes: int = 0                    #: gybes the navigator called (downwind strategy)
+        self._gybe_side: int = 0               # the gybe the run state sails (+1 starboard, -1 port)
+        self._t_gybe: float = -math.inf        # when the last gybe was requested [s]
         self._collect: list | None = None      # [t0, sum sin, sum cos, n] of the reference window
         self._filt: tuple[float, float] | None = None
         self._t_prev: float | None = None
@@ -489,7 +576,9 @@ class Navigator:
                                     twd_ref=self.twd_ref, samples=c[3], window=t - c[0], tack=self.side))
         if self.twd_ref is not None:
             self.header = -self.side * _wrap(twd_f - self.twd_ref)
-            if p.shift_reference == "max_lift" and self.header < 0.0:
+            # downwind the favourable shift is the upwind header (see "Downwind strategy")
+            lift = -self.header if self.state in ("run", "gybing") else self.header
+            if p.shift_reference == "max_lift" and lift < 0.0:
                 self.twd_ref = twd_f
                 self.header = 0.0
         else:
@@ -704,6 +793,17 @@ class Navigator:
             self.recovering = True
             self._t_recovering = t
             self._start_reference(t, 1 if obs.twa >= 0.0 else -1)
+        # 0b. a gybe in progress (a heading-mode gybe: over once the boat is on the new gybe)
+        if self.state == "gybing":
+            over = (1 if obs.twa >= 0.0 else -1) == self._gybe_side
+            if not over and t - self._t_gybe < p.min_gybe_interval:
+                self._keep_episodes()
+                return
+            self.state = "run"
+            events.append(event(t, self.who, "gybe_end",
+                                f"gybe over: on {_TACK_NAME[self._gybe_side]} {t - self._t_gybe:.1f} s after the request"
+                                + ("" if over else " (timeout: not on it yet)"), gybe=float(self._gybe_side),
+                                duration=t - self._t_gybe, timeout=float(not over)))
 
         self._return_latch(ctx, t, events)
         g = self._geometry(ctx)
@@ -712,8 +812,14 @@ class Navigator:
         self._reference(t, twd_f, events)
         self._recovery(t, g, events)
 
-        # 1. direct-mode upkeep ------------------------------------------------------------------
+        # 1. direct-mode upkeep (or the run strategy, downwind) ----------------------------------
+        if self.state == "run":
+            self._run_step(ctx, helm, g, events)
+            return
         if self.state == "direct":
+            if self._deep(ctx, g, p.direct_exit_tolerance) and obs.t >= self._retry_t:
+                self._to_run(ctx, helm, g, events)
+                return
             self._direct_upkeep(ctx, helm, g, events)
             return
 
@@ -833,6 +939,8 @@ class Navigator:
         if obs.t < self._retry_t:
             return False
         if not g.upwind_leg:
+            if self._deep(ctx, g, 0.0):
+                return self._to_run(ctx, helm, g, events)
             if abs(g.twa_needed) >= ctx.beat_angle:
                 return self._to_direct(ctx, helm, g, "off-wind leg, the target can be fetched", events,
                                        twa_close=ctx.beat_angle)
@@ -886,4 +994,142 @@ class Navigator:
             evs = list(helm.set_heading(g.aim_bearing, t))
             if not self._rejected(evs):
                 self._heading_sent = g.aim_bearing
+            events.extend(evs)
+
+    # ---- downwind strategy -----------------------------------------------------------------------
+    def _deep(self, ctx: NavContext, g: _Geo, margin: float) -> bool:
+        """The run strategy applies: an off-wind leg whose target lies more than ``margin`` deeper than
+        the run angle, farther than ``direct_distance``, not returning (rule 7b)."""
+        p, r = self.params, ctx.run_angle
+        if not p.downwind or math.isnan(r):
+            return False
+        if not (r > math.pi / 2 and r <= math.pi):
+            raise ConfigError("run_angle", f"must be in (pi/2, pi] rad or NaN, got {r!r}")
+        return (not g.upwind_leg and not self.returning and abs(g.twa_needed) > r + margin
+                and g.dist > p.direct_distance)
+
+    def _to_run(self, ctx: NavContext, helm, g: _Geo, events: list[Event]) -> bool:
+        """Enter the run state on the gybe that points closer to the target (the side it lies on)."""
+        p, obs, r = self.params, ctx.obs, ctx.run_angle
+        t = obs.t
+        side = 1 if math.copysign(1.0, g.twa_needed) > 0.0 else -1
+        h = _wrap(obs.twd - side * r)
+        self._awa_mag = self._helm_awa_magnitude(helm)
+        evs = list(helm.set_heading(h, t))
+        events.append(event(t, self.who, "run",
+                            f"run: {ctx.leg.target.name} lies {_deg(abs(g.twa_needed)):.1f} deg off the wind, deeper "
+                            f"than the run angle {_deg(r):.1f} deg: {_TACK_NAME[side]} gybe at TWA {_deg(r):.1f} deg, "
+                            f"heading {_deg(h) % 360:.1f} deg; {g.dist:.0f} m to go",
+                            dist_to_mark=g.dist, twa_needed=g.twa_needed, run_angle=r, heading_ref=h,
+                            gybe=float(side), rule=RULE_DOWNWIND))
+        events.extend(evs)
+        if self._rejected(evs):
+            self._retry_t = t + max(p.min_tack_interval, 1.0)
+            return False
+        self.state = "run"
+        self._gybe_side = side
+        self._heading_sent = h
+        self._twa_close = None
+        return True
+
+    def _gybe_gate(self, t: float) -> tuple[str, str, dict] | None:
+        """Why the downwind rule 4 forbids a gybe now (reason code, text, numbers), or None."""
+        p = self.params
+        since = t - self._t_gybe
+        if t < self._retry_t:
+            return "retry", f"the helm rejected the last request: retry in {self._retry_t - t:.1f} s", {}
+        if since < p.min_gybe_interval:
+            return ("interval", f"only {since:.1f} s since the last gybe < {p.min_gybe_interval:.0f} s",
+                    {"since_gybe": since, "min_gybe_interval": p.min_gybe_interval})
+        return None
+
+    def _gybe(self, ctx: NavContext, helm, g: _Geo, rule: int, detail: str, events: list[Event], **values) -> bool:
+        """Gybe (in heading mode: the heading of the other gybe at the run angle), or report it suppressed."""
+        p, obs, r = self.params, ctx.obs, ctx.run_angle
+        t = obs.t
+        s = self._gybe_side
+        gate = self._gybe_gate(t)
+        if gate is not None:
+            self._once(events, ("gybe_suppressed", rule, gate[0]), t, "suppressed", f"gybe: {detail} but {gate[1]}",
+                       rule=rule, gybe=float(s), **values, **gate[2])
+            return False
+        h = _wrap(obs.twd + s * r)
+        evs = list(helm.set_heading(h, t))
+        events.append(event(t, self.who, "gybe",
+                            f"gybe: {detail}; to {_TACK_NAME[-s]} at TWA {_deg(r):.1f} deg, heading {_deg(h) % 360:.1f} deg",
+                            rule=rule, gybe=float(s), twd=obs.twd, dist_to_mark=g.dist, run_angle=r, heading_ref=h,
+                            **values))
+        events.extend(evs)
+        if self._rejected(evs):
+            self._retry_t = t + max(p.min_tack_interval, 1.0)
+            return False
+        self.state = "gybing"
+        self.gybes += 1
+        self._gybe_side = -s
+        self._t_gybe = t
+        self._heading_sent = h
+        self.twd_ref = None
+        self._collect = None
+        self.header = math.nan
+        return True
+
+    def _run_step(self, ctx: NavContext, helm, g: _Geo, events: list[Event]) -> None:
+        """The run state: downwind rules 6 (back to direct), 3 (layline), 1 (bounds), 2 (header), else hold
+        the run angle on the current gybe."""
+        p, obs, r = self.params, ctx.obs, ctx.run_angle
+        t = obs.t
+        s = self._gybe_side
+        name = ctx.leg.target.name
+        # downwind rule 6: near the target, or fetching it on this gybe, or no longer a run: direct
+        fetch = math.copysign(1.0, g.twa_needed) == s and abs(g.twa_needed) <= r
+        if not self._deep(ctx, g, -math.pi) or fetch:
+            if g.dist <= p.direct_distance:
+                why = f"within {p.direct_distance:.0f} m of the target on the run"
+            elif fetch:
+                why = (f"fetching on {_TACK_NAME[s]} at TWA {_deg(abs(g.twa_needed)):.1f} deg <= run angle "
+                       f"{_deg(r):.1f} deg")
+            else:
+                why = "the leg is no longer a run"
+            if t >= self._retry_t:
+                self._to_direct(ctx, helm, g, why, events, twa_close=ctx.beat_angle)
+            return
+        # downwind rule 3: the other gybe's layline (the line through the target at the run angle)
+        q = -s * g.twa_needed                 # > 0: the target lies on the other gybe's side
+        if q > 0.0:
+            d = g.dist * math.sin(r - q)      # signed distance beyond that layline [m]
+            if d >= p.downwind_layline_margin:
+                why = (f"downwind {_TACK_NAME[-s]} layline of {name} reached, {d:.1f} m beyond >= margin "
+                       f"{p.downwind_layline_margin:.1f} m")
+                self._gybe(ctx, helm, g, RULE_LAYLINE, why, events, distance_to_layline=d,
+                           layline_margin=p.downwind_layline_margin, layline=float(-s))
+                return
+        # downwind rule 1: bounds
+        outside = g.bound is not None and abs(g.offset) > g.bound
+        heading_out = outside and (1 if g.offset > 0 else -1) * math.sin(obs.heading - ctx.leg.bearing) > 0.0
+        if outside and heading_out:
+            why = f"outside bound {abs(g.offset):.1f} m > {g.bound:g} m, heading further out"
+            if self._gybe(ctx, helm, g, RULE_BOUND, why, events, lateral_offset=g.offset, bound=g.bound):
+                return
+        elif outside:
+            self._once(events, "bound", t, "bound",
+                       f"bound: outside {abs(g.offset):.1f} m > {g.bound:g} m, heading back in",
+                       lateral_offset=g.offset, bound=g.bound, rule=RULE_BOUND)
+        # downwind rule 2: header (the shift that makes the boat head up, away from the target)
+        h = -self.header
+        if self.twd_ref is not None and h >= p.gybe_header_threshold:
+            why = f"header {_deg(h):.1f} deg >= {_deg(p.gybe_header_threshold):.1f} deg"
+            vals = dict(header=h, header_threshold=p.gybe_header_threshold, twd_ref=self.twd_ref,
+                        twd_filtered=self.twd_filtered)
+            if outside and not heading_out:
+                self._once(events, ("gybe_hold", RULE_BOUND), t, "hold",
+                           f"gybe: {why} ignored: gybing would head further out of bounds "
+                           f"({abs(g.offset):.1f} m > {g.bound:g} m)", rule=RULE_BOUND, **vals)
+            elif self._gybe(ctx, helm, g, RULE_HEADER, why, events, **vals):
+                return
+        # hold the run angle on this gybe (heading mode at the TWA setpoint)
+        hd = _wrap(obs.twd - s * r)
+        if self._heading_sent is None or abs(_wrap(hd - self._heading_sent)) >= p.direct_heading_tolerance:
+            evs = list(helm.set_heading(hd, t))
+            if not self._rejected(evs):
+                self._heading_sent = hd
             events.extend(evs)

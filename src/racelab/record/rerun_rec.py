@@ -385,7 +385,8 @@ def _lanes(events, n_boats):
     helmsman: ``awa`` | ``heading`` | ``tacking`` | ``gybing`` (its mode and manoeuvres);
     navigator: ``beat`` -> ``tacking`` (its tack) -> ``recovering`` (the helmsman's tack_end) ->
     ``beat`` (its 'recovered'); ``approach`` / ``layline`` (status episodes), ``direct`` (sailing
-    straight to the mark), ``rounding`` (a mark passed, until its next decision); tailer: its modes.
+    straight to the mark), ``run`` -> ``gybing`` (its gybe) -> ``run`` (its 'gybe_end'; the downwind
+    strategy), ``rounding`` (a mark passed, until its next decision); tailer: its modes.
     A person's decisions (who='human') show in a ``human`` lane.
     """
     lanes = [{"helmsman": [(0.0, "awa")], "navigator": [(0.0, "beat")]} for _ in range(n_boats)]
@@ -405,7 +406,8 @@ def _lanes(events, n_boats):
             elif kind == "mode" and "->" in detail:
                 L["helmsman"].append((t, detail.split("->", 1)[1].split(":", 1)[0].strip()))
         elif who == "navigator":
-            new = {"tack": "tacking", "gybe": "gybing", "direct": "direct", "direct_off": "beat",
+            new = {"tack": "tacking", "gybe": "gybing", "run": "run", "gybe_end": "run", "direct": "direct",
+                   "direct_off": "beat",
                    "approach": "approach", "layline": "layline",
                    "cross_tack": "tacking", "clear_air_tack": "tacking", "cover_tack": "tacking",
                    "duck": "ducking", "hold": "holding"}.get(kind)
@@ -429,7 +431,7 @@ def _lanes(events, n_boats):
 
 _STATE_COLORS = {"recovering": 0xFFA726FF, "approach": 0x26C6DAFF, "layline": 0x7E57C2FF, "rounding": 0xFFEE58FF,
                  "ducking": 0x8D6E63FF, "holding": 0x78909CFF, "sailing": 0x4CAF50FF, "awa": 0x4CAF50FF, "beat": 0x4CAF50FF, "tacking": 0xEF5350FF, "gybing": 0xAB47BCFF,
-                 "heading": 0x42A5F5FF, "direct": 0x42A5F5FF, "finish": 0x9E9E9EFF, "aborted": 0x000000FF,
+                 "heading": 0x42A5F5FF, "direct": 0x42A5F5FF, "run": 0x26A69AFF, "finish": 0x9E9E9EFF, "aborted": 0x000000FF,
                  "full": 0x4CAF50FF, "flattening": 0xFFCA28FF, "reefing": 0xFF7043FF}
 
 

@@ -40,8 +40,8 @@ from racelab.physics import fast as _fast
 from racelab.physics.dynamics import HEALTH_MESSAGES, N_STATE, S, health
 from racelab.sim.interact import InteractionParams, Interactions
 from racelab.sim.loop import CONTROL_FIELDS, RaceLog, _observation, control_steps
-from racelab.sim.race import (RaceResult, Scenario, _dynamic, _targets, _trim_table, initial_state, race_result,
-                             race_wind)
+from racelab.sim.race import (RaceResult, Scenario, _dynamic, _speed_grid, _targets, _trim_table, initial_state,
+                             race_result, race_wind)
 from racelab.units import wrap_pi
 
 __all__ = ["run_fleet", "run_batch", "bench_fleet"]
@@ -119,7 +119,7 @@ def _setup(scenarios, externals, interactions):
                 helm=_HELM_CACHE[hkey],
                 nav=_nav_params(c.header_threshold), awa_ref=sign * c.awa_ref, tailer=c.tailer,
                 table=_trim_table(b.yacht), heel=heel, fixed=(c.reef, c.flat, c.twist),
-                dual=c.dual if c.tailer == "dual" else None, tws_grid=g, beat=ang,
+                dual=c.dual if c.tailer == "dual" else None, tws_grid=g, beat=ang, run=_speed_grid(b.yacht)[4],
                 vmg_at_awa=np.array([np.interp(abs(c.awa_ref), awa[k], vmg[k]) for k in range(len(g))]),
                 boat_length=b.yacht.hull.length_overall, course=sc.course, end_abeam=sc.end == "abeam",
                 skill=float(skills.get(b.name, c.skill))))

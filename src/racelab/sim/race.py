@@ -240,6 +240,8 @@ class RaceCrew:
         g, ang, _, awa, vmg = _targets(spec.yacht)
         self._tws_grid, self._beat = g, ang
         self._vmg_at_awa = np.array([np.interp(abs(c.awa_ref), awa[i], vmg[i]) for i in range(len(g))])
+        # the VPP's best-VMG run angle on the same grid (the navigator's downwind strategy; NaN = none there)
+        self._run = _speed_grid(spec.yacht)[4]
 
     @property
     def leg(self):
@@ -261,7 +263,8 @@ class RaceCrew:
         beat = float(np.interp(obs.tws, self._tws_grid, self._beat))
         vmg = float(np.interp(obs.tws, self._tws_grid, self._vmg_at_awa))
         ctx = NavContext(obs=obs, x=float(state[S.X]), y=float(state[S.Y]), leg=self.leg, course=self.course,
-                         beat_angle=beat, target_vmg=vmg, boat_length=self.boat_length)
+                         beat_angle=beat, target_vmg=vmg, boat_length=self.boat_length,
+                         run_angle=float(np.interp(obs.tws, self._tws_grid, self._run)))
         events = self.pending + self.nav.step(ctx, self.helm)
         self.pending = []
         delta, ev_h = self.helm.step(obs, dt)
