@@ -52,6 +52,7 @@ def test_windward_leeward_race_finishes_with_gybes_and_faster_than_straight_runs
     assert on.boats[0]["status"] == "finished" and off.boats[0]["status"] == "finished"
     gybes = _nav(on, "gybe")
     assert len(_nav(on, "run")) >= 2 and len(gybes) >= 4            # both runs are sailed as runs
+    assert sum(b["gybes"] for b in on.boats) == len(gybes) and "gybes" in on.summary()
     assert {e[5]["rule"] for e in gybes} <= {1.0, 2.0, 3.0}
     assert any(e[4].startswith("gybe: downwind") and "layline of L" in e[4] for e in gybes)
     assert any(e[4].startswith("gybe: header") for e in gybes)

@@ -276,7 +276,7 @@ class RaceCrew:
 class RaceResult:
     scenario: Scenario
     log: RaceLog
-    boats: list          #: per boat: dict name, status, elapsed_s, distance_m, tacks
+    boats: list          #: per boat: dict name, status, elapsed_s, distance_m, tacks, gybes
     events: list
 
     def summary(self) -> str:
@@ -284,8 +284,9 @@ class RaceResult:
         for b in self.boats:
             el = "DNF" if not math.isfinite(b["elapsed_s"]) else f"{b['elapsed_s']:.1f} s"
             t90 = "" if not math.isfinite(b.get("mean_t90_s", math.nan)) else f"  mean t90 {b['mean_t90_s']:.1f} s"
+            gy = f"  gybes {b['gybes']}" if b.get("gybes") else ""
             lines.append(f"  {b['name']:>6s}  {b['status']:<10s} elapsed {el:>10s}  sailed {b['distance_m']:8.0f} m"
-                         f"  tacks {b['tacks']}{t90}")
+                         f"  tacks {b['tacks']}{gy}{t90}")
         return "\n".join(lines)
 
 
@@ -379,12 +380,15 @@ def run_race(sc: Scenario, *, navigators: dict | None = None, on_step=None) -> R
 
 
 def race_result(sc: Scenario, log: RaceLog) -> RaceResult:
-    """The result of a race from its log: per boat status, elapsed time, distance sailed, tacks and
-    the tack metrics of every tack (:func:`racelab.analysis.tacks.tack_metrics`) with their mean t90."""
+    """The result of a race from its log: per boat status, elapsed time, distance sailed, tacks, gybes
+    (the navigator's) and the tack metrics of every tack (:func:`racelab.analysis.tacks.tack_metrics`) with their mean t90."""
     tack_starts: dict[int, list] = {}
+    gybes: dict[int, int] = {}
     for e in log.events:
         if e[3] == "tack_start":
             tack_starts.setdefault(int(e[1]), []).append(e[0])
+        elif e[3] == "gybe" and e[2] == "navigator":          # rule 8's gybes (docs/navigator.md)
+            gybes[int(e[1])] = gybes.get(int(e[1]), 0) + 1
     boats = []
     for i, b in enumerate(sc.boats):
         xy = log.states[:, i, :2]
@@ -401,6 +405,6 @@ def race_result(sc: Scenario, log: RaceLog) -> RaceResult:
                    if t0 < log.t[okr][-1]]
         t90 = np.array([m["t90"] for m in metrics], float)
         boats.append({"name": b.name, "status": log.status[i], "elapsed_s": float(log.finished[i]),
-                      "distance_m": d, "tacks": len(starts), "tack_metrics": metrics,
+                      "distance_m": d, "tacks": len(starts), "gybes": gybes.get(i, 0), "tack_metrics": metrics,
                       "mean_t90_s": float(np.mean(t90[np.isfinite(t90)])) if np.isfinite(t90).any() else math.nan})
     return RaceResult(scenario=sc, log=log, boats=boats, events=log.events)
