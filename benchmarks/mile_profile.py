@@ -68,7 +68,7 @@ def main(argv=None) -> int:
         FM.run_fleet(sc, interactions=None)
     finally:
         FL.run_segment = real
-    (loop, max_steps, dt, cdt, k_ctl, parallel, models, mi, wp, wg, x, xn, ctl, tws, twd, tw_eff, td_eff, aws, awa,
+    (loop, max_steps, dt, cdt, k_ctl, parallel, models, m_off, order, wp, wg, x, xn, ctl, tws, twd, tw_eff, td_eff, aws, awa,
      crew, ev, auto, ia_on, shadow_on, sh_par, ia_par, race_of, bl, mast, ia_state, active, racing, race_steps,
      last, lim_speed, logs, bad, done) = captured["args"]
     # a representative mid-leg state: the race's state half way
@@ -81,16 +81,16 @@ def main(argv=None) -> int:
     fs, is_ = crew[2], crew[3]
 
     @numba.njit
-    def t_physics(n, models, mi, x, xn, ctl, tws, twd, active, dt):
+    def t_physics(n, models, m_off, order, x, xn, ctl, tws, twd, active, dt):
         cd, cr, cf, ct, cp = ctl
         for _ in range(n):
-            FL._physics_serial(models, mi, x, xn, cd, cr, cf, ct, cp, tws, twd, active, dt)
+            FL._physics_serial(models, m_off, order, x, xn, cd, cr, cf, ct, cp, tws, twd, active, dt)
 
     @numba.njit
-    def t_apparent(n, models, mi, x, ctl, tws, twd, aws, awa):
+    def t_apparent(n, models, m_off, order, x, ctl, tws, twd, aws, awa):
         cd, cr, cf, ct, cp = ctl
         for _ in range(n):
-            FL._apparent(models, mi, x, cd, cr, cf, ct, cp, tws, twd, aws, awa)
+            FL._apparent(models, m_off, order, x, cd, cr, cf, ct, cp, tws, twd, aws, awa)
 
     @numba.njit
     def t_wind(n, wp, x, dt):
@@ -123,9 +123,9 @@ def main(argv=None) -> int:
     out = {"boats": int(x.shape[0]), "steps": steps, "loop_us_per_step": round(1e6 * wall / steps, 2)}
     crew_t = tuple(crew)
     pieces = {
-        "physics": lambda n: t_physics(n, models, mi, x, xn, ctl, tws, twd, active, dt),
+        "physics": lambda n: t_physics(n, models, m_off, order, x, xn, ctl, tws, twd, active, dt),
         "crew": lambda n: t_crew(n, crew_t, ev, auto, active, x, tws, twd, aws, awa, ctl, cdt, code, part, vals),
-        "apparent": lambda n: t_apparent(n, models, mi, x, ctl, tws, twd, aws, awa),
+        "apparent": lambda n: t_apparent(n, models, m_off, order, x, ctl, tws, twd, aws, awa),
         "wind": lambda n: t_wind(n, wp, x, dt),
         "legs": lambda n: t_legs(n, crew_t, active, x, twd, done, dt),
     }

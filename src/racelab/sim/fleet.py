@@ -397,6 +397,8 @@ def _run_compiled(loop, wp, wgroups, x, xn, c, dt, cdt, k_ctl, models, crew, aut
             kinds[id(m)] = len(packs)
             packs.append(_fast.pack(m))
         mi[i] = kinds[id(m)]
+    order = np.argsort(mi, kind="stable").astype(np.int64)       # boats grouped by yacht type
+    m_off = np.searchsorted(mi[order], np.arange(len(packs) + 1)).astype(np.int64)
     lim_speed = np.array([RUNAWAY_FROUDE * m.hull_speed for m in models], dtype=float)
     crew_arrs = (crew.fp, crew.ip, crew.fs, crew.is_, crew.legs, crew.tws_grid, crew.beat_tab, crew.vmg_tab,
                  crew.prof_s, crew.prof_f, crew.prof_n, crew.tab_tws, crew.tab_twa, crew.tab_reef, crew.tab_flat,
@@ -424,7 +426,7 @@ def _run_compiled(loop, wp, wgroups, x, xn, c, dt, cdt, k_ctl, models, crew, aut
     max_steps = max(1, 400_000 // n)          # a call lasts well under a second: Ctrl-C stays responsive
     FL.fill_wind(wp, wg, 0.0, x, tws, twd)
     while True:
-        code = FL.run_segment(loop, max_steps, dt, cdt, k_ctl, parallel, packs, mi, wp, wg, x, xn, ctl, tws, twd,
+        code = FL.run_segment(loop, max_steps, dt, cdt, k_ctl, parallel, packs, m_off, order, wp, wg, x, xn, ctl, tws, twd,
                               tw_eff, td_eff, aws, awa, crew_arrs, crew._ev, auto, inter is not None, shadow_on,
                               sh_par, ia_par, race_of, bl, mast, ia_state, active, racing, race_steps, last,
                               lim_speed, logs, bad, done)

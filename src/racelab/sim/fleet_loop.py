@@ -37,6 +37,7 @@ import numpy as np
 from racelab._jit import HAVE_NUMBA, njit
 from racelab.crew import fleet_kernels as K
 from racelab.physics import fast as F
+from racelab.physics.fast import FastModel
 from racelab.physics.dynamics import CAPSIZE_HEEL
 from racelab.sim.interact import _detect
 from racelab.wind.compiled import wind_at
@@ -50,7 +51,8 @@ else:  # pragma: no cover
 EXIT_DONE, EXIT_EVENTS, EXIT_STEP, EXIT_YIELD = 0, 1, 2, 3
 #: From this many boats the loop steps physics and crews on numba's threads (the same numbers either way).
 #: Lower than physics.fast.PARALLEL_MIN_BOATS: here a parallel region costs only its thread wake-up, no
-#: Python call (on 2 cores: 100 boats with all interactions X ms/step serial, Y parallel).
+#: Python call (idle 2-core machine, 100 boats: crews 222 us serial, 167 us on the threads; physics 194 /
+#: 190 us).
 PARALLEL_MIN_BOATS = 64
 _PI = math.pi
 _TWO_PI = 2.0 * math.pi
@@ -79,17 +81,23 @@ def apparent_only(fm, u, v, p, r, tws, twa, reef, twist, plan):
 
 
 @njit(error_model="numpy", cross_module=True)
-def _apparent(models, mi, x, cd, cr, cf, ct, cp, tws, twd, aws, awa):
-    for i in range(x.shape[0]):
-        fm = models[mi[i]]
-        _check_boat(fm, ct[i], cp[i])
-        twa = (twd[i] - x[i, 2] + np.pi) % (2.0 * np.pi) - np.pi
-        aws[i], awa[i] = apparent_only(fm, x[i, 4], x[i, 5], x[i, 6], x[i, 7], tws[i], twa, cr[i], ct[i], cp[i])
+def _apparent(models, m_off, order, x, cd, cr, cf, ct, cp, tws, twd, aws, awa):
+    # boats grouped by yacht type (order[m_off[k]:m_off[k + 1]] sail models[k]): one list access per type
+    for k in range(len(models)):
+        fm = models[k]
+        for j in range(m_off[k], m_off[k + 1]):
+            i = order[j]
+            _check_boat(fm, ct[i], cp[i])
+            twa = (twd[i] - x[i, 2] + np.pi) % (2.0 * np.pi) - np.pi
+            aws[i], awa[i] = apparent_only(fm, x[i, 4], x[i, 5], x[i, 6], x[i, 7], tws[i], twa, cr[i], ct[i], cp[i])
 
 
 @njit(error_model="numpy", cross_module=True)
-def _rk4_boat(models, mi, i, x, xn, cd, cr, cf, ct, cp, tws, twd, dt):
-    fm = models[mi[i]]
+def _rk4_boat(fm, i, x, xn, cd, cr, cf, ct, cp, tws, twd, active, dt):
+    if not active[i]:
+        for k in range(8):
+            xn[i, k] = x[i, k]
+        return
     _check_boat(fm, ct[i], cp[i])
     y = F._rk4_s(fm, x[i, 0], x[i, 1], x[i, 2], x[i, 3], x[i, 4], x[i, 5], x[i, 6], x[i, 7], cd[i], cr[i], cf[i],
                  ct[i], cp[i], tws[i], twd[i], dt)
@@ -98,23 +106,29 @@ def _rk4_boat(models, mi, i, x, xn, cd, cr, cf, ct, cp, tws, twd, dt):
 
 
 @njit(error_model="numpy", cross_module=True)
-def _physics_serial(models, mi, x, xn, cd, cr, cf, ct, cp, tws, twd, active, dt):
-    for i in range(x.shape[0]):
-        if active[i]:
-            _rk4_boat(models, mi, i, x, xn, cd, cr, cf, ct, cp, tws, twd, dt)
-        else:
-            for k in range(8):
-                xn[i, k] = x[i, k]
+def _physics_serial(models, m_off, order, x, xn, cd, cr, cf, ct, cp, tws, twd, active, dt):
+    for k in range(len(models)):
+        fm = models[k]
+        for j in range(m_off[k], m_off[k + 1]):
+            _rk4_boat(fm, order[j], x, xn, cd, cr, cf, ct, cp, tws, twd, active, dt)
 
 
 @njit(error_model="numpy", parallel=True, cross_module=True)
-def _physics_parallel(models, mi, x, xn, cd, cr, cf, ct, cp, tws, twd, active, dt):
-    for i in prange(x.shape[0]):
-        if active[i]:
-            _rk4_boat(models, mi, i, x, xn, cd, cr, cf, ct, cp, tws, twd, dt)
-        else:
-            for k in range(8):
-                xn[i, k] = x[i, k]
+def _group_parallel(par, plans, plan_ak, hull, foils, righting, order, lo, hi, x, xn, cd, cr, cf, ct, cp, tws, twd,
+                    active, dt):
+    # (the model's arrays passed apart and packed here, as physics.fast's parallel drivers do: numba's
+    # parfor lowering cannot capture a namedtuple argument in the loop body)
+    fm = FastModel(par, plans, plan_ak, hull, foils, righting)
+    for j in prange(hi - lo):
+        _rk4_boat(fm, order[lo + j], x, xn, cd, cr, cf, ct, cp, tws, twd, active, dt)
+
+
+@njit(error_model="numpy", cross_module=True)
+def _physics_parallel(models, m_off, order, x, xn, cd, cr, cf, ct, cp, tws, twd, active, dt):
+    for k in range(len(models)):
+        fm = models[k]
+        _group_parallel(fm.par, fm.plans, fm.plan_ak, fm.hull, fm.foils, fm.righting, order, m_off[k], m_off[k + 1],
+                        x, xn, cd, cr, cf, ct, cp, tws, twd, active, dt)
 
 
 @njit(error_model="numpy", cross_module=True)
@@ -148,7 +162,7 @@ def fill_wind(wp, wg, t, x, tws, twd):
 
 @njit(error_model="numpy", cross_module=True)
 def run_segment(loop, max_steps, dt, cdt, k_ctl, parallel,
-                models, mi, wp, wg, x, xn, ctl, tws, twd, tw_eff, td_eff, aws, awa,
+                models, m_off, order, wp, wg, x, xn, ctl, tws, twd, tw_eff, td_eff, aws, awa,
                 crew, ev, auto, ia_on, shadow_on, sh_par, ia_par, race_of, bl, mast, ia_state,
                 active, racing, race_steps, last, lim_speed, logs, bad_code, done):
     """Step the fleet until something needs Python (see the module docstring); returns the exit code.
@@ -191,7 +205,7 @@ def run_segment(loop, max_steps, dt, cdt, k_ctl, parallel,
                 for i in range(n):
                     tw_eff[i] = tws[i]
                     td_eff[i] = twd[i]
-            _apparent(models, mi, x, cd, cr, cf, ct, cp, tw_eff, td_eff, aws, awa)
+            _apparent(models, m_off, order, x, cd, cr, cf, ct, cp, tw_eff, td_eff, aws, awa)
             # ---- interactions and crews ----
             if step % k_ctl == 0:
                 if ia_on:
@@ -264,9 +278,9 @@ def run_segment(loop, max_steps, dt, cdt, k_ctl, parallel,
         loop[2] += n_act
         # ---- physics, health ----
         if parallel:
-            _physics_parallel(models, mi, x, xn, cd, cr, cf, ct, cp, tw_eff, td_eff, active, dt)
+            _physics_parallel(models, m_off, order, x, xn, cd, cr, cf, ct, cp, tw_eff, td_eff, active, dt)
         else:
-            _physics_serial(models, mi, x, xn, cd, cr, cf, ct, cp, tw_eff, td_eff, active, dt)
+            _physics_serial(models, m_off, order, x, xn, cd, cr, cf, ct, cp, tw_eff, td_eff, active, dt)
         stop = False
         for i in range(n):
             bad_code[i] = 0
