@@ -292,6 +292,48 @@ def _vo_joint(x, p, qs, cds, sides, m, twd, ve, vn, sp, max_duck, bl, prev):
         for c in range(m):
             pside[c] = _pass_side(x, p, qs[c], sp * math.sin(prev), sp * math.cos(prev), ve, vn)
     step_a = 2.0 * math.pi / 180.0
+    # pass 1, the usual case: the first turn (in the search order) that clears under every constraint is
+    # the answer; the hull sweep (the costly test) is evaluated only for turns that pass the others. The
+    # same turn as the full search below, which runs only when no turn clears under all constraints.
+    for k in range(0, 181):
+        a_try = (k // 2 + k % 2) * step_a * (1.0 if k % 2 == 1 or k == 0 else -1.0)
+        if a_try > lim or a_try < lo:
+            if a_try > lim and -a_try < lo:
+                break
+            continue
+        if (luff_only and a_try > 0.0) or (bear_only and a_try < 0.0):
+            continue
+        h2 = x[p, 2] + side * a_try
+        vx, vy = sp * math.sin(h2), sp * math.cos(h2)
+        ok = True
+        for c in range(m):
+            q = qs[c]
+            if keep and _pass_side(x, p, q, vx, vy, ve, vn) != pside[c]:
+                ok = False
+                break
+            rx, ry = x[q, 0] - x[p, 0], x[q, 1] - x[p, 1]
+            wx2, wy2 = ve[q] - vx, vn[q] - vy
+            w22 = wx2 * wx2 + wy2 * wy2
+            t2 = -(rx * wx2 + ry * wy2) / w22 if w22 > 1e-12 else 0.0
+            if t2 <= 0.0:
+                t2 = -10.0
+            ex2, ey2 = rx + wx2 * t2, ry + wy2 * t2
+            if t2 < 0.0:
+                ex2, ey2 = rx - wx2 * t2, ry - wy2 * t2
+            if math.sqrt(ex2 * ex2 + ey2 * ey2) / cds[c] < 1.0:
+                ok = False
+                break
+        if not ok:
+            continue
+        for c in range(m):
+            q = qs[c]
+            rx, ry = x[q, 0] - x[p, 0], x[q, 1] - x[p, 1]
+            if rx * rx + ry * ry < (SWEEP_RANGE * max(bl[p], bl[q])) ** 2:
+                if _sweep_gap(x, p, q, bl, h2, sp, ve, vn, 0.05 * max(bl[p], bl[q])) < 0.0:
+                    ok = False
+                    break
+        if ok:
+            return side * a_try
     # per level of constraints (all; without the passing side; the sweep only): the smallest turn that
     # clears; and the turn of the best ratio, discounted for each constraint it breaks
     clr = np.full(3, np.nan)
