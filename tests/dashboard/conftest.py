@@ -123,3 +123,20 @@ def recordings(tmp_path_factory, race_tables, person_tables):
             for r in (0.6, 0.8, 1.0) for f in (0.4, 0.7, 1.0) for s in (0, 1)]
     pd.DataFrame(rows).to_parquet(root / "sweep.parquet")
     return root
+
+
+#: the marks of a browser test module: ``gui``, skipped without Debian's chromium and chromium-driver
+GUI = [pytest.mark.gui, pytest.mark.skipif(
+    shutil.which("chromedriver") is None or not os.path.exists(os.environ.get("DASH_TEST_CHROMEPATH", "/usr/bin/chromium")),
+    reason="needs Debian's chromium and chromium-driver (.ci/run installs them)")]
+
+
+@pytest.fixture
+def duo(dash_duo, recordings):
+    """The dashboard on the test recordings, served to a 1500 x 1100 headless Chromium."""
+    from racelab.dashboard.app import create_app
+
+    app = create_app([str(recordings)], scenario_dir=str(recordings / "scenarios"))
+    dash_duo.start_server(app)
+    dash_duo.driver.set_window_size(1500, 1100)
+    return dash_duo

@@ -6,18 +6,11 @@ Each page is opened, checked for what it shows, and screenshotted to /tmp/dash_s
 from __future__ import annotations
 
 import os
-import shutil
 import time
 
-import pytest
+from .conftest import GUI, SHOTS
 
-from racelab.dashboard.app import create_app
-
-from .conftest import SHOTS
-
-pytestmark = [pytest.mark.gui, pytest.mark.skipif(
-    shutil.which("chromedriver") is None or not os.path.exists(os.environ.get("DASH_TEST_CHROMEPATH", "/usr/bin/chromium")),
-    reason="needs Debian's chromium and chromium-driver (.ci/run installs them)")]
+pytestmark = GUI
 
 
 def _shot(duo, name):
@@ -42,14 +35,6 @@ def _pick_races(duo, names):
         if any(n in r.text for n in names):
             r.find_element("css selector", "input[type=checkbox]").click()
             time.sleep(0.3)
-
-
-@pytest.fixture
-def duo(dash_duo, recordings):
-    app = create_app([str(recordings)], scenario_dir=str(recordings / "scenarios"))
-    dash_duo.start_server(app)
-    dash_duo.driver.set_window_size(1500, 1100)
-    return dash_duo
 
 
 def test_races_overview_leadlev_export(duo):

@@ -4,26 +4,15 @@
 from __future__ import annotations
 
 import os
-import shutil
 import time
 from pathlib import Path
 
 import pytest
 from selenium.webdriver.common.keys import Keys
 
-from racelab.dashboard.app import create_app
+from .conftest import GUI
 
-pytestmark = [pytest.mark.gui, pytest.mark.skipif(
-    shutil.which("chromedriver") is None or not os.path.exists(os.environ.get("DASH_TEST_CHROMEPATH", "/usr/bin/chromium")),
-    reason="needs Debian's chromium and chromium-driver (.ci/run installs them)")]
-
-
-@pytest.fixture
-def duo(dash_duo, recordings):
-    app = create_app([str(recordings)], scenario_dir=str(recordings / "scenarios"))
-    dash_duo.start_server(app)
-    dash_duo.driver.set_window_size(1500, 1100)
-    return dash_duo
+pytestmark = GUI
 
 
 def _pick(duo, name):

@@ -373,17 +373,11 @@ def test_mixed_fleet_is_the_reference_bit_for_bit():
 def test_compiled_loop_is_the_python_loop(interactions):
     """As tests/sim/test_fleet_loop.py: run_fleet's compiled loop and its Python loop, the same race."""
     sc = scenario_from_dict(_fleet_dict())
+    from tests.sim.test_fleet_loop import assert_same_race
+
     a = run_fleet(sc, compiled=False, interactions=interactions)
     b = run_fleet(sc, compiled=True, interactions=interactions)
-    la, lb = a.log, b.log
-    np.testing.assert_array_equal(la.states, lb.states)
-    for k in la.controls:
-        np.testing.assert_array_equal(la.controls[k], lb.controls[k])
-    for k in ("aws", "awa", "tws", "twd"):
-        np.testing.assert_array_equal(getattr(la, k), getattr(lb, k))
-    assert repr(la.events) == repr(lb.events)          # repr: NaN values compare equal
-    assert list(la.status) == list(lb.status)
-    np.testing.assert_array_equal(la.finished, lb.finished)
+    assert_same_race(a, b)
     assert np.ptp(b.log.controls["flat"][:, 1]) > 0.05
 
 
