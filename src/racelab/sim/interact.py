@@ -249,6 +249,22 @@ def _pass_side(x, p, q, vx, vy, ve, vn):
 
 
 @njit(error_model="numpy")
+def _clear_ratio(x, p, q, vx, vy, ve, vn, cd):
+    """Closest approach of p at (vx, vy) to q moving on, over the clearance cd (>= 1: clear); a pair
+    separating already counts as clear only if 10 s on it is at least the clearance apart."""
+    rx, ry = x[q, 0] - x[p, 0], x[q, 1] - x[p, 1]
+    wx2, wy2 = ve[q] - vx, vn[q] - vy
+    w22 = wx2 * wx2 + wy2 * wy2
+    t2 = -(rx * wx2 + ry * wy2) / w22 if w22 > 1e-12 else 0.0
+    if t2 <= 0.0:
+        t2 = -10.0
+    ex2, ey2 = rx + wx2 * t2, ry + wy2 * t2
+    if t2 < 0.0:
+        ex2, ey2 = rx - wx2 * t2, ry - wy2 * t2
+    return math.sqrt(ex2 * ex2 + ey2 * ey2) / cd
+
+
+@njit(error_model="numpy")
 def _vo_joint(x, p, qs, cds, sides, m, twd, ve, vn, sp, max_duck, bl, prev):
     """The smallest course change of p (2 deg steps, alternating away from and towards the wind), between
     close-hauled (|TWA| 40 deg) and |TWA| max_duck, whose straight track at speed sp passes each of the m
@@ -311,16 +327,7 @@ def _vo_joint(x, p, qs, cds, sides, m, twd, ve, vn, sp, max_duck, bl, prev):
             if keep and _pass_side(x, p, q, vx, vy, ve, vn) != pside[c]:
                 ok = False
                 break
-            rx, ry = x[q, 0] - x[p, 0], x[q, 1] - x[p, 1]
-            wx2, wy2 = ve[q] - vx, vn[q] - vy
-            w22 = wx2 * wx2 + wy2 * wy2
-            t2 = -(rx * wx2 + ry * wy2) / w22 if w22 > 1e-12 else 0.0
-            if t2 <= 0.0:
-                t2 = -10.0
-            ex2, ey2 = rx + wx2 * t2, ry + wy2 * t2
-            if t2 < 0.0:
-                ex2, ey2 = rx - wx2 * t2, ry - wy2 * t2
-            if math.sqrt(ex2 * ex2 + ey2 * ey2) / cds[c] < 1.0:
+            if _clear_ratio(x, p, q, vx, vy, ve, vn, cds[c]) < 1.0:
                 ok = False
                 break
         if not ok:
@@ -357,16 +364,7 @@ def _vo_joint(x, p, qs, cds, sides, m, twd, ve, vn, sp, max_duck, bl, prev):
                 sweep = min(sweep, _sweep_gap(x, p, q, bl, h2, sp, ve, vn, 0.05 * max(bl[p], bl[q])))
             if keep and _pass_side(x, p, q, vx, vy, ve, vn) != pside[c]:
                 same = False
-            wx2, wy2 = ve[q] - vx, vn[q] - vy
-            w22 = wx2 * wx2 + wy2 * wy2
-            t2 = -(rx * wx2 + ry * wy2) / w22 if w22 > 1e-12 else 0.0
-            if t2 <= 0.0:
-                # separating already: clear only if 10 s on the pair is at least the clearance apart
-                t2 = -10.0
-            ex2, ey2 = rx + wx2 * t2, ry + wy2 * t2
-            if t2 < 0.0:
-                ex2, ey2 = rx - wx2 * t2, ry - wy2 * t2
-            r = math.sqrt(ex2 * ex2 + ey2 * ey2) / cds[c]
+            r = _clear_ratio(x, p, q, vx, vy, ve, vn, cds[c])
             if r < worst:
                 worst = r
         if sweep > esc_g:
