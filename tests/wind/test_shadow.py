@@ -93,6 +93,28 @@ def test_compiled_and_grid_match_the_numpy_reference(n):
     np.testing.assert_array_equal(ref[3][ref[2] > 0], brute[3][ref[2] > 0])
 
 
+@pytest.mark.parametrize("brute", [False, True])
+def test_threaded_shadow_equals_the_serial_one(brute):
+    """The fleet loop's threaded shadow (rows spread over numba's threads) gives the serial numbers bit for bit."""
+    from racelab.wind.shadow import _fleet_shadow, _fleet_shadow_parallel
+    n = 400
+    x, y, head, awa, twa, tws = _fleet(n, seed=7, span=40.0 * math.sqrt(n))
+    race = (np.arange(n) // 150).astype(np.int64)
+    active = np.ones(n, np.bool_)
+    active[::13] = False
+    h = np.full(n, MAST)
+    side = np.where(twa >= 0.0, 1.0, -1.0)
+    par = ShadowParams().as_array()
+    outs = []
+    for fn in (_fleet_shadow, _fleet_shadow_parallel):
+        out = (np.empty(n), np.empty(n), np.empty(n), np.empty(n, np.int64))
+        fn(par, x, y, head + awa, side, tws, h, race, active, *out, brute)
+        outs.append(out)
+    assert (outs[0][2] > 0.0).sum() > n // 4          # not vacuous: many boats are shadowed
+    for a, b in zip(*outs):
+        np.testing.assert_array_equal(a, b)
+
+
 def test_no_shadow_across_races_or_from_inactive_boats():
     head, awa = -0.75, 0.35
     theta = head + awa

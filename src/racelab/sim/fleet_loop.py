@@ -41,7 +41,7 @@ from racelab.physics.fast import FastModel
 from racelab.physics.dynamics import CAPSIZE_HEEL
 from racelab.sim.interact import _detect
 from racelab.wind.compiled import wind_at
-from racelab.wind.shadow import GRID_MIN_BOATS, _fleet_shadow
+from racelab.wind.shadow import GRID_MIN_BOATS, _fleet_shadow, _fleet_shadow_parallel
 
 if HAVE_NUMBA:  # pragma: no cover - depends on the environment
     from numba import prange
@@ -196,8 +196,12 @@ def run_segment(loop, max_steps, dt, cdt, k_ctl, parallel,
                     side[i] = 1.0 if twa >= 0.0 else -1.0
                     theta[i] = x[i, 2] + a
                 # speed -> tw_eff, dtwd -> td_eff (as Interactions.shadow)
-                _fleet_shadow(sh_par, x[:, 0].copy(), x[:, 1].copy(), theta, side, tws, mast, race_of, active,
-                              tw_eff, td_eff, fmax, src, n < GRID_MIN_BOATS)
+                if parallel:
+                    _fleet_shadow_parallel(sh_par, x[:, 0].copy(), x[:, 1].copy(), theta, side, tws, mast, race_of,
+                                           active, tw_eff, td_eff, fmax, src, n < GRID_MIN_BOATS)
+                else:
+                    _fleet_shadow(sh_par, x[:, 0].copy(), x[:, 1].copy(), theta, side, tws, mast, race_of, active,
+                                  tw_eff, td_eff, fmax, src, n < GRID_MIN_BOATS)
                 for i in range(n):
                     tw_eff[i] = tws[i] * tw_eff[i]
                     td_eff[i] = (twd[i] + td_eff[i]) % _TWO_PI
@@ -217,7 +221,7 @@ def run_segment(loop, max_steps, dt, cdt, k_ctl, parallel,
                         tacking[i] = m == K.M_TACK_PID or m == K.M_TACK_PRESC
                     have_awa[0] = 1
                     _detect(x, td_eff, awa, race_of, active, bl, duck_state, duck_partner, tacking, fmax, src,
-                            ia_par, code, part, vals)
+                            ia_par, code, part, vals, parallel)
                 for i in range(n):
                     ev_n[i] = 0
                 if parallel:

@@ -61,11 +61,16 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from racelab._jit import njit
+from racelab._jit import HAVE_NUMBA, njit
 from racelab.course.geometry import LEVERAGE_BEAM_TOL
 from racelab.crew import fleet_kernels as K
 from racelab.errors import ConfigError
 from racelab.wind.shadow import ShadowParams, fleet_shadow
+
+if HAVE_NUMBA:  # pragma: no cover - depends on the environment
+    from numba import prange
+else:  # pragma: no cover
+    prange = range
 
 __all__ = ["InteractionParams", "Interactions", "pair_metrics", "closest_approach", "hull_outline", "polygon_clearance",
            "collisions", "Collisions"]
@@ -355,24 +360,42 @@ def _vo_joint(x, p, qs, cds, sides, m, twd, ve, vn, sp, max_duck, bl, prev):
         h2 = x[p, 2] + side * a_try
         vx, vy = sp * math.sin(h2), sp * math.cos(h2)
         worst = np.inf
-        sweep = np.inf
         same = True
         for c in range(m):
             q = qs[c]
-            rx, ry = x[q, 0] - x[p, 0], x[q, 1] - x[p, 1]
-            if rx * rx + ry * ry < (SWEEP_RANGE * max(bl[p], bl[q])) ** 2:
-                sweep = min(sweep, _sweep_gap(x, p, q, bl, h2, sp, ve, vn, 0.05 * max(bl[p], bl[q])))
             if keep and _pass_side(x, p, q, vx, vy, ve, vn) != pside[c]:
                 same = False
             r = _clear_ratio(x, p, q, vx, vy, ve, vn, cds[c])
             if r < worst:
                 worst = r
+        ok_side = not ((luff_only and a_try > 0.0) or (bear_only and a_try < 0.0))
+        score = worst * (1.0 if ok_side else 0.7) * (1.0 if same else 0.85)
+        # the sweep (the costly test) only where its answer can change the result: a turn that would
+        # beat the best score, or be the first clearing turn of a level. The escape turn (the largest
+        # sweep gap) is the answer only when no turn passes the sweep, and then best_r stays -1, so
+        # every turn is swept: the same answer as sweeping every turn.
+        need = score > best_r
+        if not need and worst >= 1.0:
+            for lv in range(3):
+                if (lv == 0 and not (ok_side and same)) or (lv == 1 and not ok_side):
+                    continue
+                if clr[lv] != clr[lv]:
+                    need = True
+        if not need:
+            continue
+        sweep = np.inf
+        for c in range(m):
+            q = qs[c]
+            rx, ry = x[q, 0] - x[p, 0], x[q, 1] - x[p, 1]
+            if rx * rx + ry * ry < (SWEEP_RANGE * max(bl[p], bl[q])) ** 2:
+                sweep = min(sweep, _sweep_gap(x, p, q, bl, h2, sp, ve, vn, 0.05 * max(bl[p], bl[q])))
+                if sweep < 0.0 and best_r >= 0.0:
+                    break                   # fails; its gap matters only for the escape turn
         if sweep > esc_g:
             esc_g = sweep
             esc = side * a_try
         if sweep < 0.0:
             continue
-        ok_side = not ((luff_only and a_try > 0.0) or (bear_only and a_try < 0.0))
         for lv in range(3):
             if (lv == 0 and not (ok_side and same)) or (lv == 1 and not ok_side):
                 continue
@@ -380,7 +403,6 @@ def _vo_joint(x, p, qs, cds, sides, m, twd, ve, vn, sp, max_duck, bl, prev):
                 clr[lv] = side * a_try
                 if lv == 0:
                     return clr[0]
-        score = worst * (1.0 if ok_side else 0.7) * (1.0 if same else 0.85)
         if score > best_r:
             best_r = score
             best = side * a_try
@@ -391,16 +413,106 @@ def _vo_joint(x, p, qs, cds, sides, m, twd, ve, vn, sp, max_duck, bl, prev):
 
 
 @njit(error_model="numpy")
-def _detect(x, twd, awa, race, active, bl, duck_state, duck_partner, tacking, fmax, src, par, code, part, vals):
+def _tack_block(x, twd, active, tacking, bl, duck_state, twa_a, spd, ve, vn, nb_s, nb_e, nb, horizon, clear, vals,
+                i):
+    """Would boat i, tacking now, meet a boat (the heading mirrored across the wind, 70 % of the speed)?
+    Then vals[i, IV_BLOCK] = that boat + 1 (it writes boat i's row only: boats are independent)."""
+    up_duck = 150.0 * math.pi / 180.0     # a ducking boat still counts as beating up to |TWA| 150 deg
+    if not active[i] or tacking[i]:
+        return
+    twa_i = twa_a[i]
+    if abs(twa_i) >= 0.5 * math.pi:
+        return
+    h2 = twd[i] + twa_i
+    sp = 0.7 * math.hypot(ve[i], vn[i])
+    ve2, vn2 = sp * math.sin(h2), sp * math.cos(h2)
+    for kk in range(nb_s[i], nb_e[i]):
+        j = nb[kk]
+        if not active[j]:
+            continue
+        rx, ry = x[j, 0] - x[i, 0], x[j, 1] - x[i, 1]
+        lb = max(bl[i], bl[j])
+        d0 = math.sqrt(rx * rx + ry * ry)
+        if d0 > 0.5 * horizon * 10.0 + clear * lb:
+            continue
+        if d0 < 2.0 * lb:
+            vals[i, K.IV_BLOCK] = j + 1.0
+            break
+        twa_j = twa_a[j]
+        lim_j = up_duck if duck_state[j] == K.N_DUCK else 0.5 * math.pi
+        if abs(twa_j) >= lim_j or (twa_i > 0.0) != (twa_j > 0.0):
+            continue           # after the tack only boats on i's present tack are on the other tack
+        # onto port, i would have to give way: look ahead half the horizon; onto starboard it must
+        # still give the port boat room to keep clear (RRS 13, 15): 20 s. A ducking boat j is
+        # checked on its present course and close-hauled (it comes back up once its duck is over)
+        t_look = 0.5 * horizon
+        blocked = False
+        for var in range(2 if duck_state[j] == K.N_DUCK else 1):
+            vej, vnj = ve[j], vn[j]
+            if var == 1:
+                h_cl = twd[j] - math.copysign(BEAT_TWA, twa_j)
+                vej, vnj = spd[j] * math.sin(h_cl), spd[j] * math.cos(h_cl)
+            wx, wy = vej - ve2, vnj - vn2
+            w2 = wx * wx + wy * wy
+            if w2 <= 1e-12:
+                continue
+            ts = -(rx * wx + ry * wy) / w2
+            if ts <= 0.0 or ts >= t_look:
+                continue
+            dx, dy = rx + wx * ts, ry + wy * ts
+            if math.sqrt(dx * dx + dy * dy) < 1.5 * clear * lb:
+                blocked = True
+        if blocked:
+            vals[i, K.IV_BLOCK] = j + 1.0
+            break
+
+
+@njit(error_model="numpy")
+def _tack_blocks(x, twd, active, tacking, bl, duck_state, twa_a, spd, ve, vn, nb_s, nb_e, nb, horizon, clear, vals):
+    for i in range(x.shape[0]):
+        _tack_block(x, twd, active, tacking, bl, duck_state, twa_a, spd, ve, vn, nb_s, nb_e, nb, horizon, clear,
+                    vals, i)
+
+
+@njit(error_model="numpy", parallel=True)
+def _tack_blocks_parallel(x, twd, active, tacking, bl, duck_state, twa_a, spd, ve, vn, nb_s, nb_e, nb, horizon,
+                          clear, vals):
+    for i in prange(x.shape[0]):
+        _tack_block(x, twd, active, tacking, bl, duck_state, twa_a, spd, ve, vn, nb_s, nb_e, nb, horizon, clear,
+                    vals, i)
+
+
+@njit(error_model="numpy")
+def _aim(x, p, cq, cd, cs, nc, twd, ve, vn, max_duck, bl, prev, vals):
+    sp = math.hypot(ve[p], vn[p])
+    vals[p, K.IV_AIM] = x[p, 2] + _vo_joint(x, p, cq[p], cd[p], cs[p], nc[p], twd, ve, vn, sp, max_duck, bl, prev[p])
+
+
+@njit(error_model="numpy")
+def _aims(x, give, cq, cd, cs, nc, twd, ve, vn, max_duck, bl, prev, vals):
+    """The give-way boats' courses (:func:`_vo_joint`), one boat's row each."""
+    for k in range(give.size):
+        _aim(x, give[k], cq, cd, cs, nc, twd, ve, vn, max_duck, bl, prev, vals)
+
+
+@njit(error_model="numpy", parallel=True)
+def _aims_parallel(x, give, cq, cd, cs, nc, twd, ve, vn, max_duck, bl, prev, vals):
+    for k in prange(give.size):
+        _aim(x, give[k], cq, cd, cs, nc, twd, ve, vn, max_duck, bl, prev, vals)
+
+
+@njit(error_model="numpy")
+def _detect(x, twd, awa, race, active, bl, duck_state, duck_partner, tacking, fmax, src, par, code, part, vals,
+            parallel=False):
     """Per boat: the interaction code, its partner and the numbers (crew/fleet_kernels IV_*).
 
     ``code`` and ``vals`` are outputs, and carry one thing from call to call: a ducking boat's previous
     aim (``vals[:, IV_AIM]`` where ``code`` was ``IA_GIVE_WAY``), so that it keeps passing on the side it
-    chose. Pass the same arrays every call (fresh zeros only lose that memory)."""
+    chose. Pass the same arrays every call (fresh zeros only lose that memory). ``parallel``: the give-way
+    courses and the tack checks (each boat's own row) on numba's threads; the same numbers either way."""
     horizon, clear, tack_d, duck_c, max_duck, thr, cover_r, do_x, do_air, do_cov = (
         par[0], par[1], par[2], par[3], par[4], par[5], par[6], par[7], par[8], par[9])
     n = x.shape[0]
-    up_duck = 150.0 * math.pi / 180.0     # a ducking boat still counts as beating up to |TWA| 150 deg
     ve, vn = _earth_velocity(x)
     twa_a = np.empty(n)
     spd = np.empty(n)
@@ -577,11 +689,16 @@ def _detect(x, twd, awa, race, active, bl, duck_state, duck_partner, tacking, fm
                     vals[o, K.IV_DCPA] = ds
                     vals[o, K.IV_DIST] = math.hypot(ve[o], vn[o]) * ts
     # ---- the give-way boats' course: one that clears all their conflicts together
+    give = np.empty(n, dtype=np.int64)
+    n_give = 0
     for p in range(n):
         if nc[p] > 0 and not avoid[p]:
-            sp = math.hypot(ve[p], vn[p])
-            vals[p, K.IV_AIM] = x[p, 2] + _vo_joint(x, p, cq[p], cd[p], cs[p], nc[p], twd, ve, vn, sp, max_duck, bl,
-                                                    prev[p])
+            give[n_give] = p
+            n_give += 1
+    if parallel and n_give > 1:
+        _aims_parallel(x, give[:n_give], cq, cd, cs, nc, twd, ve, vn, max_duck, bl, prev, vals)
+    else:
+        _aims(x, give[:n_give], cq, cd, cs, nc, twd, ve, vn, max_duck, bl, prev, vals)
     # ---- RRS 14: a boat whose give-way boat is about to hit it (closest approach under D_LAST lengths
     # within T_LAST s) keeps clear too (recorded as its 'duck'), by the same search against the give-way
     # boats' new courses; in a crossing to the other side: luffing when the give-way boat bears away to
@@ -619,54 +736,12 @@ def _detect(x, twd, awa, race, active, bl, duck_state, duck_partner, tacking, fm
                                                     bl, prev[q])
     # ---- would a tack now create a conflict? (the heading mirrored across the wind, 70 % of the speed)
     if do_x:
-        for i in range(n):
-            if not active[i] or tacking[i]:
-                continue
-            twa_i = twa_a[i]
-            if abs(twa_i) >= 0.5 * math.pi:
-                continue
-            h2 = twd[i] + twa_i
-            sp = 0.7 * math.hypot(ve[i], vn[i])
-            ve2, vn2 = sp * math.sin(h2), sp * math.cos(h2)
-            for kk in range(nb_s[i], nb_e[i]):
-                j = nb[kk]
-                if not active[j]:
-                    continue
-                rx, ry = x[j, 0] - x[i, 0], x[j, 1] - x[i, 1]
-                lb = max(bl[i], bl[j])
-                d0 = math.sqrt(rx * rx + ry * ry)
-                if d0 > 0.5 * horizon * 10.0 + clear * lb:
-                    continue
-                if d0 < 2.0 * lb:
-                    vals[i, K.IV_BLOCK] = j + 1.0
-                    break
-                twa_j = twa_a[j]
-                lim_j = up_duck if duck_state[j] == K.N_DUCK else 0.5 * math.pi
-                if abs(twa_j) >= lim_j or (twa_i > 0.0) != (twa_j > 0.0):
-                    continue           # after the tack only boats on i's present tack are on the other tack
-                # onto port, i would have to give way: look ahead half the horizon; onto starboard it must
-                # still give the port boat room to keep clear (RRS 13, 15): 20 s. A ducking boat j is
-                # checked on its present course and close-hauled (it comes back up once its duck is over)
-                t_look = 0.5 * horizon
-                blocked = False
-                for var in range(2 if duck_state[j] == K.N_DUCK else 1):
-                    vej, vnj = ve[j], vn[j]
-                    if var == 1:
-                        h_cl = twd[j] - math.copysign(BEAT_TWA, twa_j)
-                        vej, vnj = spd[j] * math.sin(h_cl), spd[j] * math.cos(h_cl)
-                    wx, wy = vej - ve2, vnj - vn2
-                    w2 = wx * wx + wy * wy
-                    if w2 <= 1e-12:
-                        continue
-                    ts = -(rx * wx + ry * wy) / w2
-                    if ts <= 0.0 or ts >= t_look:
-                        continue
-                    dx, dy = rx + wx * ts, ry + wy * ts
-                    if math.sqrt(dx * dx + dy * dy) < 1.5 * clear * lb:
-                        blocked = True
-                if blocked:
-                    vals[i, K.IV_BLOCK] = j + 1.0
-                    break
+        if parallel:
+            _tack_blocks_parallel(x, twd, active, tacking, bl, duck_state, twa_a, spd, ve, vn, nb_s, nb_e, nb,
+                                  horizon, clear, vals)
+        else:
+            _tack_blocks(x, twd, active, tacking, bl, duck_state, twa_a, spd, ve, vn, nb_s, nb_e, nb, horizon,
+                         clear, vals)
     # ---- clean air: in the shadow of a boat ahead on the same tack
     if do_air:
         for i in range(n):

@@ -65,8 +65,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from racelab._jit import njit
+from racelab._jit import HAVE_NUMBA, njit
 from racelab.errors import ConfigError
+
+if HAVE_NUMBA:  # pragma: no cover - depends on the environment
+    from numba import prange
+else:  # pragma: no cover
+    prange = range
 
 __all__ = ["ShadowParams", "shadow_length", "shadow_coefficient", "shadow_field", "fleet_shadow"]
 
@@ -229,7 +234,10 @@ def _add(par, x, y, st, ct, h, length, side, a, b, speed, dtwd, fmax, src):
 
 
 @njit(error_model="numpy")
-def _fleet_shadow(par, x, y, theta, side, tws, h, race, active, speed, dtwd, fmax, src, brute):
+def _shadow_prep(par, x, y, theta, tws, h, race, active, speed, dtwd, fmax, src, brute):
+    """Per source: sin/cos of its wind direction, wake length; the cell grid of the sources (sorted by
+    (race, cell x, cell y); none for ``brute``); the outputs reset. Returns (st, ct, length, cell, skey,
+    order), cell = the largest wake radius (0: no active source)."""
     n = x.size
     length = np.empty(n)
     st = np.empty(n)
@@ -248,46 +256,73 @@ def _fleet_shadow(par, x, y, theta, side, tws, h, race, active, speed, dtwd, fma
         dtwd[b] = 0.0
         fmax[b] = 0.0
         src[b] = -1
-    if rmax <= 0.0:
-        return
-    if brute:
-        for b in range(n):
-            for a in range(n):
-                if a == b or not active[a] or race[a] != race[b]:
-                    continue
-                _add(par, x, y, st, ct, h, length, side, a, b, speed, dtwd, fmax, src)
-        return
-    # cell grid: sources sorted by (race, cell x, cell y); each point visits its 3 x 3 neighbour cells
-    cell = rmax
     key = np.empty(n, dtype=np.int64)
     off = 1 << 19
-    for a in range(n):
-        ix = int(math.floor(x[a] / cell)) + off
-        iy = int(math.floor(y[a] / cell)) + off
-        key[a] = (race[a] << 40) + (ix << 20) + iy
+    if rmax > 0.0 and not brute:
+        for a in range(n):
+            ix = int(math.floor(x[a] / rmax)) + off
+            iy = int(math.floor(y[a] / rmax)) + off
+            key[a] = (race[a] << 40) + (ix << 20) + iy
     order = np.argsort(key, kind="mergesort")
-    skey = key[order]
-    cand = np.empty(n, dtype=np.int64)
-    for b in range(n):
-        ixb = int(math.floor(x[b] / cell)) + off
-        iyb = int(math.floor(y[b] / cell)) + off
-        m = 0
-        for ddx in range(-1, 2):
-            for ddy in range(-1, 2):
-                k = (race[b] << 40) + ((ixb + ddx) << 20) + (iyb + ddy)
-                lo = np.searchsorted(skey, k)
-                while lo < n and skey[lo] == k:
-                    a = order[lo]
-                    if a != b and active[a]:
-                        cand[m] = a
-                        m += 1
-                    lo += 1
-        if m == 0:
-            continue
-        cs = np.sort(cand[:m])          # ascending source index: the same sums as the N x N loop
-        for q in range(m):
-            a = cs[q]
+    return st, ct, length, rmax, key[order], order
+
+
+@njit(error_model="numpy")
+def _shadow_row(par, x, y, st, ct, side, h, length, race, active, brute, cell, skey, order, b, speed, dtwd, fmax,
+                src):
+    """Every wake on boat b (it writes b's outputs only: rows are independent)."""
+    n = x.size
+    if brute:
+        for a in range(n):
+            if a == b or not active[a] or race[a] != race[b]:
+                continue
             _add(par, x, y, st, ct, h, length, side, a, b, speed, dtwd, fmax, src)
+        return
+    # each point visits its 3 x 3 neighbour cells (cells of the largest wake radius)
+    off = 1 << 19
+    cand = np.empty(n, dtype=np.int64)
+    ixb = int(math.floor(x[b] / cell)) + off
+    iyb = int(math.floor(y[b] / cell)) + off
+    m = 0
+    for ddx in range(-1, 2):
+        for ddy in range(-1, 2):
+            k = (race[b] << 40) + ((ixb + ddx) << 20) + (iyb + ddy)
+            lo = np.searchsorted(skey, k)
+            while lo < n and skey[lo] == k:
+                a = order[lo]
+                if a != b and active[a]:
+                    cand[m] = a
+                    m += 1
+                lo += 1
+    if m == 0:
+        return
+    cs = np.sort(cand[:m])          # ascending source index: the same sums as the N x N loop
+    for q in range(m):
+        _add(par, x, y, st, ct, h, length, side, cs[q], b, speed, dtwd, fmax, src)
+
+
+@njit(error_model="numpy")
+def _fleet_shadow(par, x, y, theta, side, tws, h, race, active, speed, dtwd, fmax, src, brute):
+    st, ct, length, cell, skey, order = _shadow_prep(par, x, y, theta, tws, h, race, active, speed, dtwd, fmax, src,
+                                                        brute)
+    if cell <= 0.0:
+        return
+    for b in range(x.size):
+        _shadow_row(par, x, y, st, ct, side, h, length, race, active, brute, cell, skey, order, b, speed, dtwd,
+                    fmax, src)
+
+
+@njit(error_model="numpy", parallel=True)
+def _fleet_shadow_parallel(par, x, y, theta, side, tws, h, race, active, speed, dtwd, fmax, src, brute):
+    """:func:`_fleet_shadow` with the receiving boats spread over numba's threads (the same numbers: each
+    row is one boat's, summed in the same order)."""
+    st, ct, length, cell, skey, order = _shadow_prep(par, x, y, theta, tws, h, race, active, speed, dtwd, fmax, src,
+                                                        brute)
+    if cell <= 0.0:
+        return
+    for b in prange(x.size):
+        _shadow_row(par, x, y, st, ct, side, h, length, race, active, brute, cell, skey, order, b, speed, dtwd,
+                    fmax, src)
 
 
 #: From this many yachts :func:`fleet_shadow` uses its cell grid (measured on 2 cores: 30 yachts 24 us with
