@@ -9,11 +9,12 @@ import numpy as np
 import pytest
 
 from racelab.course import lead, leverage
+from racelab.crew import fleet_kernels as K
 from racelab.errors import ConfigError
 from racelab.physics.dynamics import S
 from racelab.sim.fleet import fleet_scenario, run_fleet
-from racelab.sim.interact import (InteractionParams, _capsule_bound, _place, closest_approach, collisions,
-                                  hull_outline, pair_metrics, polygon_clearance)
+from racelab.sim.interact import (InteractionParams, Interactions, _capsule_bound, _place, closest_approach,
+                                  collisions, hull_outline, pair_metrics, polygon_clearance)
 from racelab.sim.loop import RaceLog
 from racelab.sim.race import initial_state
 from racelab.sim.scenario import load_scenario
@@ -295,3 +296,37 @@ def test_without_crossing_rules_boats_do_collide():
     off = run_fleet(dataclasses.replace(sc, t_max=600.0),
                     interactions=dataclasses.replace(InteractionParams(), crossings=False))
     assert collisions(off).n_overlaps > 0
+
+
+def test_detection_with_a_larger_candidate_list_is_the_same():
+    """The fleet loop keeps one candidate-pair list for many steps (a Verlet list built beyond the rules'
+    reach): any superset of the pairs within reach gives the same decisions, bit for bit; with the
+    avoidance courses and tack checks threaded too."""
+    from racelab.sim.interact import _detect, _detect_nb, _neighbours, detect_radius
+    sc = both_tacks(fleet_scenario(30, spacing=45.0, t_max=120.0))
+    r = run_fleet(sc)
+    n = len(sc.boats)
+    race, active = np.zeros(n, np.int64), np.ones(n, np.bool_)
+    bl = np.full(n, 25.0)
+    par = Interactions(InteractionParams(), race, bl, np.full(n, 32.0))._par
+    z = np.zeros(n, np.int64)
+    n_conflicts = 0
+    for k in range(50, r.log.t.size, 50):
+        x, twd, awa = r.log.states[k], r.log.twd[k], r.log.awa[k]
+        fmax, src = np.zeros(n), np.full(n, -1, np.int64)
+        tacking = np.zeros(n, np.bool_)
+        outs = []
+        for variant in range(3):
+            code, part, vals = z.copy(), z.copy(), np.zeros((n, K.NIV))
+            if variant == 0:
+                _detect(x, twd, awa, race, active, bl, z, z, tacking, fmax, src, par, code, part, vals)
+            else:
+                s, e, nb = _neighbours(x, race, detect_radius(x, active, bl, par) + 500.0 * variant)
+                _detect_nb(x, twd, awa, race, active, bl, z, z, tacking, fmax, src, par, code, part, vals,
+                           variant == 2, s, e, nb)
+            outs.append((code, part, vals))
+        for o in outs[1:]:
+            for a, b in zip(outs[0], o):
+                np.testing.assert_array_equal(a, b)
+        n_conflicts += int((outs[0][0] != 0).sum())
+    assert n_conflicts > 0                      # not vacuous: boats interact in these states

@@ -39,7 +39,7 @@ from racelab.crew import fleet_kernels as K
 from racelab.physics import fast as F
 from racelab.physics.fast import FastModel
 from racelab.physics.dynamics import CAPSIZE_HEEL
-from racelab.sim.interact import _detect
+from racelab.sim.interact import _detect_nb, _neighbours, detect_radius
 from racelab.wind.compiled import wind_at
 from racelab.wind.shadow import GRID_MIN_BOATS, _fleet_shadow, _fleet_shadow_parallel
 
@@ -54,6 +54,10 @@ EXIT_DONE, EXIT_EVENTS, EXIT_STEP, EXIT_YIELD = 0, 1, 2, 3
 #: Python call (idle 2-core machine, 100 boats: crews 222 us serial, 167 us on the threads; physics 194 /
 #: 190 us).
 PARALLEL_MIN_BOATS = 64
+#: The interactions' candidate-pair list is built this far [m] beyond the rules' reach and kept until some
+#: boat has moved half of it in x (a Verlet list: the same pairs are found, the list is rebuilt every few
+#: tens of steps instead of every step; 100 yachts: 51 us per build)
+NB_SKIN = 100.0
 _PI = math.pi
 _TWO_PI = 2.0 * math.pi
 
@@ -184,6 +188,12 @@ def run_segment(loop, max_steps, dt, cdt, k_ctl, parallel,
     theta = np.empty(n)
     per_race = np.zeros(n_races, dtype=np.int64)
     ran = 0
+    # the Verlet list of candidate pairs (sim.interact._detect_nb): built at the first detection of a call
+    nb_s = np.zeros(n, dtype=np.int64)
+    nb_e = np.zeros(n, dtype=np.int64)
+    nb = np.zeros(0, dtype=np.int64)
+    nb_x = np.zeros(n)
+    nb_r = -1.0
     while True:
         step = loop[0]
         t = step * dt
@@ -220,8 +230,17 @@ def run_segment(loop, max_steps, dt, cdt, k_ctl, parallel,
                         m = is_[i, K.IS_MODE]
                         tacking[i] = m == K.M_TACK_PID or m == K.M_TACK_PRESC
                     have_awa[0] = 1
-                    _detect(x, td_eff, awa, race_of, active, bl, duck_state, duck_partner, tacking, fmax, src,
-                            ia_par, code, part, vals, parallel)
+                    reach = detect_radius(x, active, bl, ia_par)
+                    moved = 0.0
+                    for i in range(n):
+                        moved = max(moved, abs(x[i, 0] - nb_x[i]))
+                    if reach + 2.0 * moved > nb_r:      # a pair within reach may be missing: rebuild
+                        nb_r = reach + NB_SKIN
+                        nb_s, nb_e, nb = _neighbours(x, race_of, nb_r)
+                        for i in range(n):
+                            nb_x[i] = x[i, 0]
+                    _detect_nb(x, td_eff, awa, race_of, active, bl, duck_state, duck_partner, tacking, fmax, src,
+                               ia_par, code, part, vals, parallel, nb_s, nb_e, nb)
                 for i in range(n):
                     ev_n[i] = 0
                 if parallel:

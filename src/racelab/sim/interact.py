@@ -167,7 +167,7 @@ def _neighbours(x, race, radius):
             if j != i and race[j] == race[i]:
                 nb[m] = j
                 m += 1
-        nb[start[i]:m] = np.sort(nb[start[i]:m])
+        nb[start[i]:m].sort()           # in place (ascending boat index)
         end[i] = m
     return start, end, nb
 
@@ -502,6 +502,25 @@ def _aims_parallel(x, give, cq, cd, cs, nc, twd, ve, vn, max_duck, bl, prev, val
 
 
 @njit(error_model="numpy")
+def detect_radius(x, active, bl, par):
+    """How far apart in x [m] two boats can be and still meet any rule of :func:`_detect` (the largest reach:
+    the crossings' horizon at the fastest active boat's speed, 20 lengths of same-tack rules, the tack
+    check's look-ahead, the covering range)."""
+    horizon, clear, cover_r = par[0], par[1], par[6]
+    vmax = 0.0
+    lmax = 0.0
+    for i in range(x.shape[0]):
+        s, c = math.sin(x[i, 2]), math.cos(x[i, 2])
+        sp = math.hypot(x[i, 4] * s + x[i, 5] * c, x[i, 4] * c - x[i, 5] * s)
+        if active[i] and sp > vmax:
+            vmax = sp
+        if bl[i] > lmax:
+            lmax = bl[i]
+    return max(max(horizon * 2.0 * vmax + 2.0 * clear * lmax, 20.0 * lmax),
+               max(0.5 * horizon * 10.0 + clear * lmax, cover_r * lmax)) + 1.0
+
+
+@njit(error_model="numpy")
 def _detect(x, twd, awa, race, active, bl, duck_state, duck_partner, tacking, fmax, src, par, code, part, vals,
             parallel=False):
     """Per boat: the interaction code, its partner and the numbers (crew/fleet_kernels IV_*).
@@ -510,6 +529,18 @@ def _detect(x, twd, awa, race, active, bl, duck_state, duck_partner, tacking, fm
     aim (``vals[:, IV_AIM]`` where ``code`` was ``IA_GIVE_WAY``), so that it keeps passing on the side it
     chose. Pass the same arrays every call (fresh zeros only lose that memory). ``parallel``: the give-way
     courses and the tack checks (each boat's own row) on numba's threads; the same numbers either way."""
+    nb_s, nb_e, nb = _neighbours(x, race, detect_radius(x, active, bl, par))
+    _detect_nb(x, twd, awa, race, active, bl, duck_state, duck_partner, tacking, fmax, src, par, code, part, vals,
+               parallel, nb_s, nb_e, nb)
+
+
+@njit(error_model="numpy")
+def _detect_nb(x, twd, awa, race, active, bl, duck_state, duck_partner, tacking, fmax, src, par, code, part, vals,
+               parallel, nb_s, nb_e, nb):
+    """:func:`_detect` with the candidate pairs given: boat i's candidates nb[nb_s[i]:nb_e[i]] in ascending
+    index order, any superset of the boats within :func:`detect_radius` in x (each rule tests its own
+    distance exactly, so a larger list gives the same result: the fleet loop keeps one list for many
+    steps, a Verlet list)."""
     horizon, clear, tack_d, duck_c, max_duck, thr, cover_r, do_x, do_air, do_cov = (
         par[0], par[1], par[2], par[3], par[4], par[5], par[6], par[7], par[8], par[9])
     n = x.shape[0]
@@ -523,17 +554,6 @@ def _detect(x, twd, awa, race, active, bl, duck_state, duck_partner, tacking, fm
             # a boat in a tack is predicted close-hauled (|TWA| BEAT_TWA) on the tack it is turning to
             h_new = twd[i] + math.copysign(BEAT_TWA, x[i, 7])
             ve[i], vn[i] = spd[i] * math.sin(h_new), spd[i] * math.cos(h_new)
-    # the candidate pairs: within the largest reach of any rule below, in x
-    vmax = 0.0
-    lmax = 0.0
-    for i in range(n):
-        if active[i] and spd[i] > vmax:
-            vmax = spd[i]
-        if bl[i] > lmax:
-            lmax = bl[i]
-    radius = max(max(horizon * 2.0 * vmax + 2.0 * clear * lmax, 20.0 * lmax),
-                 max(0.5 * horizon * 10.0 + clear * lmax, cover_r * lmax)) + 1.0
-    nb_s, nb_e, nb = _neighbours(x, race, radius)
     best_t = np.full(n, np.inf)
     MAXC = 8
     nc = np.zeros(n, dtype=np.int64)
