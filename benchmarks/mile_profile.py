@@ -7,10 +7,11 @@ logic, no recording) once through :func:`racelab.sim.fleet.run_fleet`, keeps the
 loop (:func:`racelab.sim.fleet_loop.run_segment`) stepped, then times each of its pieces ``reps``
 times inside a compiled loop (no Python call per repetition, so the figures add up to the loop's):
 
-* ``physics``: one RK4 step of the 4-DoF model (four force evaluations, ``physics.fast._rk4_s``);
+* ``physics``: one RK4 step of the 4-DoF model (four force evaluations, ``physics.fast._rk4_s``), the
+  health check and the true wind at the new position (``sim.fleet_loop._advance_boat``);
 * ``crew``: helmsman + tailer + navigator (``crew.fleet_kernels.crew_step``);
 * ``apparent``: the apparent wind the crew sees (``sim.fleet_loop.apparent_only``);
-* ``wind``: the true wind at the boat (``wind.compiled.wind_at``);
+* ``wind``: the true wind at the boat alone (``wind.compiled.wind_at``; part of ``physics``, not summed);
 * ``legs``: the mark / finish test (``crew.fleet_kernels.legs_step``).
 
 Prints one JSON object: microseconds per boat-step of each piece, their sum, the whole loop's
@@ -81,10 +82,12 @@ def main(argv=None) -> int:
     fs, is_ = crew[2], crew[3]
 
     @numba.njit
-    def t_physics(n, models, m_off, order, x, xn, ctl, tws, twd, active, dt):
+    def t_physics(n, models, m_off, order, x, xn, ctl, tws, twd, active, dt, lim_speed, bad, wt):
         cd, cr, cf, ct, cp = ctl
-        for _ in range(n):
-            FL._physics_serial(models, m_off, order, x, xn, cd, cr, cf, ct, cp, tws, twd, active, dt)
+        tw2, td2 = tws.copy(), twd.copy()
+        for k in range(n):
+            FL._physics_serial(models, m_off, order, x, xn, cd, cr, cf, ct, cp, tws, twd, active, dt, lim_speed, bad,
+                               wt, (k + 1) * dt, tw2, td2)
 
     @numba.njit
     def t_apparent(n, models, m_off, order, x, ctl, tws, twd, aws, awa):
@@ -123,7 +126,8 @@ def main(argv=None) -> int:
     out = {"boats": int(x.shape[0]), "steps": steps, "loop_us_per_step": round(1e6 * wall / steps, 2)}
     crew_t = tuple(crew)
     pieces = {
-        "physics": lambda n: t_physics(n, models, m_off, order, x, xn, ctl, tws, twd, active, dt),
+        "physics": lambda n: t_physics(n, models, m_off, order, x, xn, ctl, tws, twd, active, dt, lim_speed, bad,
+                                       tuple(wp) + (wg,)),
         "crew": lambda n: t_crew(n, crew_t, ev, auto, active, x, tws, twd, aws, awa, ctl, cdt, code, part, vals),
         "apparent": lambda n: t_apparent(n, models, m_off, order, x, ctl, tws, twd, aws, awa),
         "wind": lambda n: t_wind(n, wp, x, dt),
@@ -137,7 +141,7 @@ def main(argv=None) -> int:
         f(args.reps)
         out[f"{name}_us"] = round(1e6 * (time.perf_counter() - t0) / args.reps, 3)
         fs[:], is_[:] = fs0, is0
-    total = sum(out[f"{k}_us"] for k in pieces)
+    total = sum(out[f"{k}_us"] for k in pieces if k != "wind")
     out["pieces_sum_us"] = round(total, 3)
     out["rest_us"] = round(out["loop_us_per_step"] - total, 3)    # logging, race bookkeeping, event exits
     for k in pieces:

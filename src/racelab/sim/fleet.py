@@ -529,7 +529,8 @@ def bench_fleet(quick: bool = False) -> dict:
 
     ``fleet_<N>_ms_per_step`` and ``fleet_<N>_x_real_time``: one 0.2 s step of N yachts racing with all
     interactions on (wind shadows, crossings, clean air, covering), crews every step; set-up (VPP regime
-    values, packing) excluded. ``batch_<R>_boat_steps_per_s``: R one-boat races (table1) stepped as one
+    values, packing) excluded. Up to 100 yachts the median of three runs of the same race, with their
+    ``_min`` and ``_max`` (the spread is the machine's load: on a shared 2-core machine it is large). ``batch_<R>_boat_steps_per_s``: R one-boat races (table1) stepped as one
     batch without interactions.
     """
     _fast.warmup()
@@ -553,12 +554,19 @@ def bench_fleet(quick: bool = False) -> dict:
     t_race = 20.0 if quick else 60.0
     for n in sizes:
         sc = fleet_scenario(n, spacing=max(30.0, 4000.0 / n), t_max=t_race)
-        run_fleet(sc)
-        tm = dict(last_timing)
-        ms = 1e3 * tm["steps"] / max(tm["n_steps"], 1)
+        runs, setup = [], []
+        for _ in range(3 if n <= 100 else 1):     # the same race each time: the spread is the machine's
+            run_fleet(sc)
+            tm = dict(last_timing)
+            runs.append(1e3 * tm["steps"] / max(tm["n_steps"], 1))
+            setup.append(tm["setup"])
+        ms = float(np.median(runs))
         out[f"fleet_{n}_ms_per_step"] = round(ms, 4)
+        if len(runs) > 1:
+            out[f"fleet_{n}_ms_per_step_min"] = round(min(runs), 4)
+            out[f"fleet_{n}_ms_per_step_max"] = round(max(runs), 4)
         out[f"fleet_{n}_x_real_time"] = round(sc.dt / (ms * 1e-3), 1)
-        out[f"fleet_{n}_setup_s"] = round(tm["setup"], 3)
+        out[f"fleet_{n}_setup_s"] = round(float(np.median(setup)), 3)
     import dataclasses
 
     from racelab.sim.scenario import load_scenario

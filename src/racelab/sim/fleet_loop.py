@@ -110,29 +110,54 @@ def _rk4_boat(fm, i, x, xn, cd, cr, cf, ct, cp, tws, twd, active, dt):
 
 
 @njit(error_model="numpy", cross_module=True)
-def _physics_serial(models, m_off, order, x, xn, cd, cr, cf, ct, cp, tws, twd, active, dt):
-    for k in range(len(models)):
-        fm = models[k]
-        for j in range(m_off[k], m_off[k + 1]):
-            _rk4_boat(fm, order[j], x, xn, cd, cr, cf, ct, cp, tws, twd, active, dt)
-
-
-@njit(error_model="numpy", parallel=True, cross_module=True)
-def _group_parallel(par, plans, plan_ak, hull, foils, righting, order, lo, hi, x, xn, cd, cr, cf, ct, cp, tws, twd,
-                    active, dt):
-    # (the model's arrays passed apart and packed here, as physics.fast's parallel drivers do: numba's
-    # parfor lowering cannot capture a namedtuple argument in the loop body)
-    fm = FastModel(par, plans, plan_ak, hull, foils, righting)
-    for j in prange(hi - lo):
-        _rk4_boat(fm, order[lo + j], x, xn, cd, cr, cf, ct, cp, tws, twd, active, dt)
+def _advance_boat(fm, i, x, xn, cd, cr, cf, ct, cp, tw_eff, td_eff, active, dt, lim_speed, bad_code, wt, t1, tws,
+                  twd):
+    """One boat's physics step, its health check (a failed boat stops: its state stays, bad_code says why)
+    and the true wind at its new position at time t1; each writes boat i's entries only."""
+    _rk4_boat(fm, i, x, xn, cd, cr, cf, ct, cp, tw_eff, td_eff, active, dt)
+    bad_code[i] = 0
+    c = _health(xn, i, lim_speed)
+    if active[i] and c != 0:
+        active[i] = False
+        bad_code[i] = c
+        for k in range(8):
+            xn[i, k] = x[i, k]
+    base, travel, comp_off, comp, tab_x, tab_y, tab_y2, wg = wt
+    tws[i], twd[i] = wind_at(base, travel, comp_off, comp, tab_x, tab_y, tab_y2, wg[i], t1, xn[i, 0], xn[i, 1])
 
 
 @njit(error_model="numpy", cross_module=True)
-def _physics_parallel(models, m_off, order, x, xn, cd, cr, cf, ct, cp, tws, twd, active, dt):
+def _physics_serial(models, m_off, order, x, xn, cd, cr, cf, ct, cp, tw_eff, td_eff, active, dt, lim_speed,
+                    bad_code, wt, t1, tws, twd):
+    for k in range(len(models)):
+        fm = models[k]
+        for j in range(m_off[k], m_off[k + 1]):
+            _advance_boat(fm, order[j], x, xn, cd, cr, cf, ct, cp, tw_eff, td_eff, active, dt, lim_speed, bad_code,
+                          wt, t1, tws, twd)
+
+
+@njit(error_model="numpy", parallel=True, cross_module=True)
+def _group_parallel(par, plans, plan_ak, hull, foils, righting, order, lo, hi, x, xn, cd, cr, cf, ct, cp, tw_eff,
+                    td_eff, active, dt, lim_speed, bad_code, base, travel, comp_off, comp, tab_x, tab_y, tab_y2, wg,
+                    t1, tws, twd):
+    # (the model's arrays passed apart and packed here, as physics.fast's parallel drivers do: numba's
+    # parfor lowering cannot capture a namedtuple argument in the loop body)
+    fm = FastModel(par, plans, plan_ak, hull, foils, righting)
+    wt = (base, travel, comp_off, comp, tab_x, tab_y, tab_y2, wg)
+    for j in prange(hi - lo):
+        _advance_boat(fm, order[lo + j], x, xn, cd, cr, cf, ct, cp, tw_eff, td_eff, active, dt, lim_speed, bad_code,
+                      wt, t1, tws, twd)
+
+
+@njit(error_model="numpy", cross_module=True)
+def _physics_parallel(models, m_off, order, x, xn, cd, cr, cf, ct, cp, tw_eff, td_eff, active, dt, lim_speed,
+                      bad_code, wt, t1, tws, twd):
+    base, travel, comp_off, comp, tab_x, tab_y, tab_y2, wg = wt
     for k in range(len(models)):
         fm = models[k]
         _group_parallel(fm.par, fm.plans, fm.plan_ak, fm.hull, fm.foils, fm.righting, order, m_off[k], m_off[k + 1],
-                        x, xn, cd, cr, cf, ct, cp, tws, twd, active, dt)
+                        x, xn, cd, cr, cf, ct, cp, tw_eff, td_eff, active, dt, lim_speed, bad_code, base, travel,
+                        comp_off, comp, tab_x, tab_y, tab_y2, wg, t1, tws, twd)
 
 
 @njit(error_model="numpy", cross_module=True)
@@ -299,23 +324,19 @@ def run_segment(loop, max_steps, dt, cdt, k_ctl, parallel,
             if active[i]:
                 n_act += 1
         loop[2] += n_act
-        # ---- physics, health ----
+        # ---- physics, health, the true wind at the new positions (per boat, on threads for a large fleet) ----
+        wt = (wp[0], wp[1], wp[2], wp[3], wp[4], wp[5], wp[6], wg)
         if parallel:
-            _physics_parallel(models, m_off, order, x, xn, cd, cr, cf, ct, cp, tw_eff, td_eff, active, dt)
+            _physics_parallel(models, m_off, order, x, xn, cd, cr, cf, ct, cp, tw_eff, td_eff, active, dt, lim_speed,
+                              bad_code, wt, (step + 1) * dt, tws, twd)
         else:
-            _physics_serial(models, m_off, order, x, xn, cd, cr, cf, ct, cp, tw_eff, td_eff, active, dt)
+            _physics_serial(models, m_off, order, x, xn, cd, cr, cf, ct, cp, tw_eff, td_eff, active, dt, lim_speed,
+                            bad_code, wt, (step + 1) * dt, tws, twd)
         stop = False
         for i in range(n):
-            bad_code[i] = 0
-            c = _health(xn, i, lim_speed)
-            if active[i] and c != 0:
-                active[i] = False
-                bad_code[i] = c
-                for k in range(8):
-                    xn[i, k] = x[i, k]
+            if bad_code[i] != 0:
                 stop = True
-        # ---- next wind, leg progress ----
-        _wind(wp, wg, (step + 1) * dt, xn, tws, twd)
+        # ---- leg progress ----
         K.legs_step(fp, ip, fs, is_, legs, active, t + dt, x, xn, twd, done)
         for i in range(n):
             if done[i]:

@@ -296,9 +296,9 @@ def _shadow_row(par, x, y, st, ct, side, h, length, race, active, brute, cell, s
                 lo += 1
     if m == 0:
         return
-    cs = np.sort(cand[:m])          # ascending source index: the same sums as the N x N loop
+    cand[:m].sort()                 # ascending source index: the same sums as the N x N loop
     for q in range(m):
-        _add(par, x, y, st, ct, h, length, side, cs[q], b, speed, dtwd, fmax, src)
+        _add(par, x, y, st, ct, h, length, side, cand[q], b, speed, dtwd, fmax, src)
 
 
 @njit(error_model="numpy")
