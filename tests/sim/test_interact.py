@@ -330,3 +330,37 @@ def test_detection_with_a_larger_candidate_list_is_the_same():
                 np.testing.assert_array_equal(a, b)
         n_conflicts += int((outs[0][0] != 0).sum())
     assert n_conflicts > 0                      # not vacuous: boats interact in these states
+
+
+def test_a_right_of_way_boat_about_to_be_hit_avoids_and_is_marked():
+    """RRS 14: on a collision course 8 s out (port boat 0, starboard boat 1), the port boat gives way and
+    the starboard boat changes course too, marked IV_AVOID (its event is 'avoid', not 'duck')."""
+    from racelab.sim.interact import _detect
+    n = 2
+    x = np.zeros((n, 8))
+    d = 4.0 * math.sin(math.pi / 4) * 8.0
+    x[0, [0, 2, 4]] = -d, math.pi / 4, 4.0        # NE on port (wind from the north)
+    x[1, [0, 2, 4]] = d, -math.pi / 4, 4.0        # NW on starboard
+    twd, awa = np.zeros(n), np.array([-0.4, 0.4])
+    race, active, bl = np.zeros(n, np.int64), np.ones(n, np.bool_), np.full(n, 25.0)
+    par = Interactions(InteractionParams(), race, bl, np.full(n, 32.0))._par
+    z = np.zeros(n, np.int64)
+    code, part, vals = z.copy(), np.full(n, -1, np.int64), np.zeros((n, K.NIV))
+    _detect(x, twd, awa, race, active, bl, z, z, np.zeros(n, np.bool_), np.zeros(n), np.full(n, -1, np.int64), par,
+            code, part, vals)
+    assert list(code) == [K.IA_GIVE_WAY, K.IA_GIVE_WAY] and list(part) == [1, 0]
+    assert vals[0, K.IV_AVOID] == 0.0 and vals[1, K.IV_AVOID] == 1.0
+    # both turn; in a crossing to opposite sides of the wind (the starboard boat luffs if port bears away)
+    turn = np.mod(vals[:, K.IV_AIM] - x[:, 2] + math.pi, 2 * math.pi) - math.pi
+    assert abs(turn[0]) > 0.05 and abs(turn[1]) > 0.05
+    assert np.sign(turn[0]) == np.sign(turn[1])  # NE boat bearing away (+) and NW boat luffing (+): both clockwise
+
+
+def test_avoid_events_name_a_boat_that_was_not_keeping_clear(fleet20):
+    sc, r = fleet20
+    avoid = [e for e in r.events if e[3] == "avoid"]
+    for e in avoid:
+        assert e[2] == "navigator" and 0 <= e[5]["other"] < 20 and int(e[5]["other"]) != e[1]
+        assert "RRS 14" in e[4]
+    if sc.name.endswith("-both-tacks"):
+        assert avoid                   # boats converging from the gun: some right-of-way boats must avoid

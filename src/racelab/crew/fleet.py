@@ -497,6 +497,11 @@ EVENT_TABLE: dict[int, tuple] = {
     K.EV_DUCK: ("navigator", "duck", ("other", "t_cpa", "d_cpa", "dist_to_crossing", "heading_ref", "skill", "awa_ref"),
                 lambda v, c, i: (f"duck: keep clear of boat {int(v[0])} (closest approach {v[2]:.0f} m in {v[1]:.0f} s, "
                                  f"{v[3]:.0f} m ahead): heading {_deg(v[4]) % 360:.1f} deg")),
+    K.EV_AVOID: ("navigator", "avoid", ("other", "t_cpa", "d_cpa", "dist_to_crossing", "heading_ref", "skill",
+                                        "awa_ref"),
+                 lambda v, c, i: (f"avoid: boat {int(v[0])} is not keeping clear (closest approach {v[2]:.0f} m in "
+                                  f"{v[1]:.0f} s): change course to avoid contact (RRS 14), heading "
+                                  f"{_deg(v[4]) % 360:.1f} deg")),
     K.EV_DUCK_END: ("navigator", "duck_end", ("other", "duration", "awa_ref", "timeout"),
                     lambda v, c, i: (f"duck over after {v[1]:.1f} s{' (timeout)' if v[3] else ''}: back to AWA mode "
                                      f"(awa_ref {_deg(v[2]):.1f} deg)")),

@@ -145,6 +145,7 @@ EV_XHOLD = 73
 EV_CLEAR_AIR_TACK = 74
 EV_COVER_TACK = 75
 EV_IA_SUPP = 76
+EV_AVOID = 77          # RRS 14: a right-of-way boat changes course to avoid contact
 # rule 7 (navigator.RULE_OVERSTOOD)
 EV_RETURN = 90
 EV_RETURN_END = 91
@@ -187,8 +188,8 @@ BI_BLOCK = 1 << 3
 # interaction input codes (racelab.sim.interact)
 IA_NONE, IA_GIVE_WAY, IA_STAND_ON, IA_SHADOWED, IA_COVER = 0, 1, 2, 3, 4
 # interaction value columns
-IV_TCPA, IV_DCPA, IV_DIST, IV_AIM, IV_DEFICIT, IV_HEADER, IV_LEAD, IV_RANGE, IV_BLOCK = 0, 1, 2, 3, 4, 5, 6, 7, 8
-NIV = 9
+IV_TCPA, IV_DCPA, IV_DIST, IV_AIM, IV_DEFICIT, IV_HEADER, IV_LEAD, IV_RANGE, IV_BLOCK, IV_AVOID = range(10)
+NIV = 10
 
 
 # ==================================================================================================
@@ -1255,7 +1256,8 @@ def _right_of_way(fp, ip, fs, is_, i, t, s, twd, vmg, vmg_t, dist, ia_code, ia_p
                             _awa_magnitude(fs, i)))
     fs[i, FS_D_T0] = t
     is_[i, IS_D_PARTNER] = j
-    emit(ev_n, ev_b, ev_c, ev_t, ev_v, i, EV_DUCK, t,
+    # a give-way course change, or (IV_AVOID) a right-of-way boat's to avoid contact (RRS 14)
+    emit(ev_n, ev_b, ev_c, ev_t, ev_v, i, EV_AVOID if ia_v[i, IV_AVOID] != 0.0 else EV_DUCK, t,
          (float(j), ia_v[i, IV_TCPA], ia_v[i, IV_DCPA], d_cross, aim, skill, fs[i, FS_D_AWA_MAG]))
     if helm_set_heading(fs, is_, i, aim, t, E):
         is_[i, IS_N_STATE] = N_DUCK

@@ -410,7 +410,7 @@ def _lanes(events, n_boats):
                    "direct_off": "beat",
                    "approach": "approach", "layline": "layline",
                    "cross_tack": "tacking", "clear_air_tack": "tacking", "cover_tack": "tacking",
-                   "duck": "ducking", "hold": "holding"}.get(kind)
+                   "duck": "ducking", "avoid": "ducking", "hold": "holding"}.get(kind)
             if kind == "recovered" and nav[-1][1] in ("recovering", "tacking", "gybing", "rounding"):
                 new = "beat"
             if new:

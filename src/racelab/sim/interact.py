@@ -720,8 +720,8 @@ def _detect_nb(x, twd, awa, race, active, bl, duck_state, duck_partner, tacking,
     else:
         _aims(x, give[:n_give], cq, cd, cs, nc, twd, ve, vn, max_duck, bl, prev, vals)
     # ---- RRS 14: a boat whose give-way boat is about to hit it (closest approach under D_LAST lengths
-    # within T_LAST s) keeps clear too (recorded as its 'duck'), by the same search against the give-way
-    # boats' new courses; in a crossing to the other side: luffing when the give-way boat bears away to
+    # within T_LAST s) keeps clear too (IV_AVOID: recorded as its 'avoid'), by the same search against the
+    # give-way boats' new courses; in a crossing to the other side: luffing when the give-way boat bears away to
     # pass astern, bearing away when it luffs (two boats turning the same way would meet again)
     have_avoid = False
     for q in range(n):
@@ -751,6 +751,7 @@ def _detect_nb(x, twd, awa, race, active, bl, duck_state, duck_partner, tacking,
                 vals[q, K.IV_DCPA] = av_d[q]
                 vals[q, K.IV_DIST] = math.hypot(ve[q], vn[q]) * av_t[q]
             code[q] = K.IA_GIVE_WAY
+            vals[q, K.IV_AVOID] = 1.0
             sp = math.hypot(ve[q], vn[q])
             vals[q, K.IV_AIM] = x[q, 2] + _vo_joint(x, q, cq[q], cd[q], cs[q], nc[q], twd, ve2, vn2, sp, max_duck,
                                                     bl, prev[q])
