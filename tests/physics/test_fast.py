@@ -335,3 +335,35 @@ def test_apparent_fast_equals_loads_fast():
                          reef=r, flat=f, twist=tw, plan=pl)
     np.testing.assert_array_equal(aws, ld.aws)
     np.testing.assert_array_equal(awa, ld.awa)
+
+
+def test_others_busy_reads_the_running_count(tmp_path):
+    """/proc/loadavg's 4th field counts running tasks, this reader included: 2 or more (median) = busy."""
+    from racelab.physics.fast import others_busy
+    f = tmp_path / "loadavg"
+    f.write_text("1.20 0.90 0.70 3/412 99999\n")
+    assert others_busy(samples=3, gap=0.0, path=str(f))
+    f.write_text("0.10 0.20 0.30 1/412 99999\n")
+    assert not others_busy(samples=3, gap=0.0, path=str(f))
+    assert not others_busy(samples=3, gap=0.0, path=str(tmp_path / "missing"))
+    f.write_text("garbage\n")
+    assert not others_busy(samples=3, gap=0.0, path=str(f))
+
+
+@pytest.mark.skipif(not fast.COMPILED, reason="thread counts need numba")
+def test_racelab_threads_sets_the_thread_count(monkeypatch):
+    import numba
+
+    top = numba.config.NUMBA_NUM_THREADS
+    try:
+        monkeypatch.setenv("RACELAB_THREADS", "1")
+        assert fast.threads_for_run(True) == 1 and numba.get_num_threads() == 1
+        monkeypatch.setenv("RACELAB_THREADS", "99")
+        assert fast.threads_for_run(True) == top
+        for bad in ("0", "two"):
+            monkeypatch.setenv("RACELAB_THREADS", bad)
+            with pytest.raises(ValueError, match="RACELAB_THREADS"):
+                fast.threads_for_run(True)
+        assert fast.threads_for_run(False) == 1          # serial work sets nothing
+    finally:
+        numba.set_num_threads(top)

@@ -104,6 +104,23 @@ def test_parallel_kernels_in_the_loop():
         assert_same_race(a[k], b[k])
 
 
+@pytest.mark.skipif(not F.COMPILED, reason="thread counts need numba")
+def test_one_thread_or_all_give_the_same_race(monkeypatch):
+    """The thread count (RACELAB_THREADS, or one thread while other processes are busy) changes the
+    speed only: a 70-boat fleet with every interaction, bit for bit."""
+    import numba
+
+    sc = fleet_scenario(70, spacing=45.0, t_max=40.0)
+    try:
+        monkeypatch.setenv("RACELAB_THREADS", "1")
+        a = run_fleet(sc)
+        monkeypatch.setenv("RACELAB_THREADS", str(numba.config.NUMBA_NUM_THREADS))
+        b = run_fleet(sc)
+    finally:
+        numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+    assert_same_race(a, b)
+
+
 def test_a_capsize_ends_that_boat_only():
     """A health failure mid-race (EXIT_STEP): the boat's race ends with the event, the others sail on."""
     sc = load_scenario("test_case_1")

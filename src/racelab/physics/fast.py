@@ -30,7 +30,9 @@ vectorised NumPy reference (:func:`racelab.physics.dynamics.rk4_step`) instead.
 
 Threads: fleets of :data:`PARALLEL_MIN_BOATS` or more boats are spread over numba's threads (``prange``),
 smaller ones and single boats run serially; ``parallel=`` overrides. Before the first parallel call the
-module sets ``OMP_WAIT_POLICY=PASSIVE`` unless the user set it (:func:`_configure_threads` says why).
+module bounds the OpenMP workers' spin-wait (``GOMP_SPINCOUNT``) unless the user set the wait policy, and
+the compiled fleet loop runs on one thread while other processes are busy (:func:`_configure_threads`,
+:func:`threads_for_run` say why).
 
 Determinism: every boat is computed independently, in the same operation order, whatever thread of the
 ``prange`` loop runs it, so results are bit-identical run to run and for any thread count. No
@@ -77,21 +79,94 @@ COMPILED = HAVE_NUMBA and not _numba_config.DISABLE_JIT
 PARALLEL_MIN_BOATS = 256
 
 _threads_configured = False
+#: GOMP_SPINCOUNT set before numba loads OpenMP (unless the user set it): how long an idle worker spins
+#: before it sleeps (libgomp's default is 300,000)
+SPIN_COUNT = "20000"
 
 
 def _configure_threads() -> None:
-    """Before the first parallel kernel runs: make idle OpenMP workers sleep (``OMP_WAIT_POLICY=PASSIVE``).
+    """Before the first parallel kernel runs: idle OpenMP workers spin briefly, then sleep.
 
-    numba's OpenMP workers spin-wait by default. While other processes keep the cores busy, a parallel
-    step then waits a whole scheduler slice (~4 ms) for a descheduled worker: on the 2-core dev machine,
-    with one busy process beside it, 100 boats stepped at 0.01 M boat-steps/s in parallel against 0.5 M
-    serially. With sleeping workers the same run gave 0.7 M, and an idle machine 1.2 M instead of 1.35 M
-    (1,000 boats). libgomp reads the variable when numba loads it, i.e. at the first parallel call, so it
-    is set here, lazily, and only if the user has not set it (any value wins; set it to ACTIVE to spin).
+    numba's parallel regions are short (the fleet loop opens four or five per 0.2 s step, 20-100 us
+    apart). Measured on the 2-core dev machine, 100 boats, every interaction (ms per step, idle /
+    with one other busy process):
+
+    * workers sleep (``OMP_WAIT_POLICY=PASSIVE``, sessions 2-4's setting): 0.78 / 0.53;
+    * workers spin 20-100 k iterations, then sleep: 0.37-0.43 / 1.2-1.6;
+    * workers always spin (``ACTIVE``): 0.31-0.40 / 1.2;
+    * one thread (serial): 0.74 / 0.75.
+
+    A sleeping worker's wake-up costs about what the second core gains when idle; a spinning worker
+    waits for a descheduled peer when another process keeps a core busy. So workers spin for
+    :data:`SPIN_COUNT` iterations (bounded: no core burnt between races), and :func:`threads_for_run`
+    drops to one thread when other processes are busy. libgomp reads its variables when numba loads
+    it, at the first parallel call, so they are set when this module is imported, only where the user
+    has not set them (any ``OMP_WAIT_POLICY`` or ``GOMP_SPINCOUNT`` of the user's wins).
     """
     global _threads_configured
     _threads_configured = True
-    os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+    if "OMP_WAIT_POLICY" not in os.environ:
+        os.environ.setdefault("GOMP_SPINCOUNT", SPIN_COUNT)
+
+
+if HAVE_NUMBA:       # at import: before any kernel (cached ones included) can load OpenMP
+    _configure_threads()
+
+
+def others_busy(samples: int = 7, gap: float = 0.002, path: str = "/proc/loadavg") -> bool:
+    """Whether other processes keep a core busy now: the median, over ``samples`` readings ``gap`` s
+    apart, of the running-task count of ``/proc/loadavg`` (4th field, this reader included) is 2 or
+    more. About 20 ms. False where the file does not exist (not Linux) or cannot be read."""
+    import time
+
+    counts = []
+    try:
+        time.sleep(0.003)                   # this process's spinning workers fall asleep first
+        for _ in range(samples):
+            with open(path) as f:
+                counts.append(int(f.read().split()[3].split("/")[0]))
+            time.sleep(gap)
+    except (OSError, ValueError, IndexError):
+        return False
+    return sorted(counts)[len(counts) // 2] >= 2
+
+
+_busy_at = -math.inf       # time.monotonic() of the last others_busy() probe
+
+
+def threads_for_run(parallel: bool, max_age: float = 5.0) -> int:
+    """The numba thread count for parallel kernels, set and returned: all of numba's threads, or one (the
+    parallel kernels then run serially on the calling thread, with the same results) when
+    :func:`others_busy`; probed at most every ``max_age`` s (a probe takes ~20 ms). ``RACELAB_THREADS``
+    (an integer >= 1) overrides the choice."""
+    global _busy_at
+    if not (COMPILED and parallel):
+        return 1
+    import time
+
+    import numba
+
+    if not _threads_configured:
+        _configure_threads()
+    top = numba.config.NUMBA_NUM_THREADS
+    want = os.environ.get("RACELAB_THREADS", "").strip()
+    if want:
+        try:
+            k = int(want)
+        except ValueError:
+            k = 0
+        if k < 1:
+            raise ValueError(f"RACELAB_THREADS must be an integer >= 1, got {want!r}")
+        k = min(k, top)
+    else:
+        now = time.monotonic()
+        if now - _busy_at < max_age:
+            return numba.get_num_threads()
+        k = 1 if others_busy() else top
+        _busy_at = time.monotonic()
+    if numba.get_num_threads() != k:
+        numba.set_num_threads(k)
+    return k
 
 
 def _kernel(**kwargs):
@@ -658,8 +733,8 @@ def _states(x) -> tuple[np.ndarray, bool]:
 
 def _use_parallel(parallel, n: int) -> bool:
     use = COMPILED and (n >= PARALLEL_MIN_BOATS if parallel is None else bool(parallel))
-    if use and not _threads_configured:
-        _configure_threads()
+    if use:
+        threads_for_run(True)
     return use
 
 

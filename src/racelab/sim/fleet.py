@@ -248,13 +248,16 @@ def _engine(scenarios, externals, interactions, on_step, compiled=None):
     xn = np.empty_like(x)
     n_ev = 0
     boat_steps = 0
-    t_run = time.perf_counter()
     wp = None
     loop = np.zeros(3, dtype=np.int64)     # the compiled loop's [step, phase, boat_steps]
     if compiled is not False and on_step is None and not ext_idx and _fast.COMPILED:
+        from racelab.sim import fleet_loop as FL
         from racelab.wind.compiled import compile_winds
 
         wp = compile_winds([w for w, _ in wgroups])
+        if x.shape[0] >= FL.PARALLEL_MIN_BOATS:
+            _fast.threads_for_run(True)    # probe here, not in the timed loop (physics.fast)
+    t_run = time.perf_counter()
     if compiled is True and wp is None:
         raise ConfigError("compiled", "the compiled loop needs numba, no Python crews, no on_step and WindField "
                                       "winds")
