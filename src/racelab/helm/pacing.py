@@ -159,7 +159,8 @@ def bench_realtime(scenario="test_case_1", *, boat: str | None = "A", speed: flo
     ``stream``: None, ``'memory'`` (live Rerun logging to an in-memory sink: the logging cost
     without a viewer) or ``'serve'`` (a local gRPC server). ``console=True`` also draws the helm
     console in a (dummy if no display) pygame window each step. ``boat`` gets a HumanNavigator
-    (with its shadow) so that the person's navigator is measured too. ``cpu_s`` is this process's
+    (with its shadow) so that the person's navigator is measured too; 2 s of the race run unpaced first
+    (compiling or loading the kernels is not jitter). ``cpu_s`` is this process's
     CPU time (all threads), ``load_avg_1min`` the machine's load at the end: lateness on a loaded
     machine is the scheduler's, not the race's. ``priority``: :func:`raise_priority` for the run (restored
     after it); ``priority_granted`` says what the OS allowed.
@@ -195,6 +196,10 @@ def bench_realtime(scenario="test_case_1", *, boat: str | None = "A", speed: flo
         busy.append(time.perf_counter() - w0 - pacer.slept[-1])     # the hook's work, not its wait
         return out
 
+    # warm-up: 2 s of the same race unpaced (numba compiles or loads the per-step engine's kernels at
+    # their first call: seconds that are not the loop's jitter)
+    run(dataclasses.replace(sc, t_max=min(2.0, float(t_max))),
+        navigators={boat: human_navigator(sc, boat)} if boat else {})
     granted = raise_priority(priority)
     try:
         w, cpu = time.perf_counter(), time.process_time()
