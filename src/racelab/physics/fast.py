@@ -734,7 +734,9 @@ def _states(x) -> tuple[np.ndarray, bool]:
 def _use_parallel(parallel, n: int) -> bool:
     use = COMPILED and (n >= PARALLEL_MIN_BOATS if parallel is None else bool(parallel))
     if use:
-        threads_for_run(True)
+        # probed once per process here (a call per step must not wait 20 ms every few seconds: the paced
+        # helm loop); the compiled fleet loop re-probes at each run's start
+        threads_for_run(True, max_age=math.inf)
     return use
 
 
