@@ -38,15 +38,16 @@ from racelab.wind.shadow import _fleet_shadow, _fleet_shadow_parallel
 
 @numba.njit
 def t_physics(n, par, models, m_off, order, x, xn, ctl, tws, twd, active, dt, lim_speed, bad, wt):
+    # (also benchmarks/mile_profile.py's pieces: t_physics, t_apparent, t_crew, t_legs)
     cd, cr, cf, ct, cp = ctl
     t2, d2 = tws.copy(), twd.copy()
-    for _ in range(n):
+    for k in range(n):
         if par:
             FL._physics_parallel(models, m_off, order, x, xn, cd, cr, cf, ct, cp, tws, twd, active, dt, lim_speed,
-                                 bad, wt, 1.0, t2, d2)
+                                 bad, wt, (k + 1) * dt, t2, d2)
         else:
             FL._physics_serial(models, m_off, order, x, xn, cd, cr, cf, ct, cp, tws, twd, active, dt, lim_speed, bad,
-                               wt, 1.0, t2, d2)
+                               wt, (k + 1) * dt, t2, d2)
 
 
 @numba.njit
@@ -80,7 +81,7 @@ def t_detect(n, par, x, td, awa, race_of, active, bl, ds, dp, tacking, fmax, src
 
 
 @numba.njit
-def t_crew(n, par, crew, ev, auto, active, x, tws, twd, aws, awa, ctl, cdt, code, part, vals):
+def t_crew(n, par, t0, crew, ev, auto, active, x, tws, twd, aws, awa, ctl, cdt, code, part, vals):
     (fp, ip, fs, is_, legs, tws_grid, beat_tab, vmg_tab, prof_s, prof_f, prof_n, tab_tws, tab_twa, tab_reef,
      tab_flat, tab_plan, dual) = crew
     ev_n, ev_b, ev_c, ev_t, ev_v = ev
@@ -90,11 +91,11 @@ def t_crew(n, par, crew, ev, auto, active, x, tws, twd, aws, awa, ctl, cdt, code
             ev_n[i] = 0
         if par:
             K.crew_step_parallel(fp, ip, fs, is_, legs, tws_grid, beat_tab, vmg_tab, prof_s, prof_f, prof_n, tab_tws, tab_twa,
-                    tab_reef, tab_flat, tab_plan, auto, active, 30.0 + k * cdt, x, tws, twd, aws, awa, cd, cr, cf,
+                    tab_reef, tab_flat, tab_plan, auto, active, t0 + k * cdt, x, tws, twd, aws, awa, cd, cr, cf,
                     ct, cp, cdt, code, part, vals, ev_n, ev_b, ev_c, ev_t, ev_v, dual)
         else:
             K.crew_step(fp, ip, fs, is_, legs, tws_grid, beat_tab, vmg_tab, prof_s, prof_f, prof_n, tab_tws, tab_twa,
-                    tab_reef, tab_flat, tab_plan, auto, active, 30.0 + k * cdt, x, tws, twd, aws, awa, cd, cr, cf,
+                    tab_reef, tab_flat, tab_plan, auto, active, t0 + k * cdt, x, tws, twd, aws, awa, cd, cr, cf,
                     ct, cp, cdt, code, part, vals, ev_n, ev_b, ev_c, ev_t, ev_v, dual)
 
 
@@ -152,7 +153,7 @@ def main(argv=None) -> int:
     pieces = {
         "physics": lambda n, p: t_physics(n, p, models, m_off, order, x, xn, ctl, tws, twd, active, dt, lim_speed,
                                           bad, wt),
-        "crew": lambda n, p: t_crew(n, p, crew_t, ev, auto, active, x, tw_eff, td_eff, aws, awa, ctl, cdt, code,
+        "crew": lambda n, p: t_crew(n, p, 30.0, crew_t, ev, auto, active, x, tw_eff, td_eff, aws, awa, ctl, cdt, code,
                                     part, vals),
         "apparent": lambda n, p: t_apparent(n, models, m_off, order, x, ctl, tws, twd, aws, awa),
         "wind": lambda n, p: t_wind(n, wp, wg, x.copy(), tws.copy(), twd.copy(), dt),

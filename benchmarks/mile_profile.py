@@ -46,7 +46,8 @@ def main(argv=None) -> int:
 
     import numba
 
-    from racelab.crew import fleet_kernels as K
+    from fleet_profile import t_apparent, t_crew, t_legs, t_physics   # (this folder: the same kernel loops)
+
     from racelab.sim import fleet as FM
     from racelab.sim import fleet_loop as FL
     from racelab.wind.compiled import wind_at
@@ -82,20 +83,6 @@ def main(argv=None) -> int:
     fs, is_ = crew[2], crew[3]
 
     @numba.njit
-    def t_physics(n, models, m_off, order, x, xn, ctl, tws, twd, active, dt, lim_speed, bad, wt):
-        cd, cr, cf, ct, cp = ctl
-        tw2, td2 = tws.copy(), twd.copy()
-        for k in range(n):
-            FL._physics_serial(models, m_off, order, x, xn, cd, cr, cf, ct, cp, tws, twd, active, dt, lim_speed, bad,
-                               wt, (k + 1) * dt, tw2, td2)
-
-    @numba.njit
-    def t_apparent(n, models, m_off, order, x, ctl, tws, twd, aws, awa):
-        cd, cr, cf, ct, cp = ctl
-        for _ in range(n):
-            FL._apparent(models, m_off, order, x, cd, cr, cf, ct, cp, tws, twd, aws, awa)
-
-    @numba.njit
     def t_wind(n, wp, x, dt):
         base, travel, comp_off, comp, tab_x, tab_y, tab_y2 = wp
         s = 0.0
@@ -104,31 +91,13 @@ def main(argv=None) -> int:
             s += a + b
         return s
 
-    @numba.njit
-    def t_crew(n, crew, ev, auto, active, x, tws, twd, aws, awa, ctl, cdt, code, part, vals):
-        (fp, ip, fs, is_, legs, tws_grid, beat_tab, vmg_tab, prof_s, prof_f, prof_n, tab_tws, tab_twa, tab_reef,
-         tab_flat, tab_plan, dual) = crew
-        ev_n, ev_b, ev_c, ev_t, ev_v = ev
-        cd, cr, cf, ct, cp = ctl
-        for k in range(n):
-            for i in range(ev_n.size):
-                ev_n[i] = 0
-            K.crew_step(fp, ip, fs, is_, legs, tws_grid, beat_tab, vmg_tab, prof_s, prof_f, prof_n, tab_tws, tab_twa,
-                        tab_reef, tab_flat, tab_plan, auto, active, 300.0 + k * cdt, x, tws, twd, aws, awa, cd, cr, cf,
-                        ct, cp, cdt, code, part, vals, ev_n, ev_b, ev_c, ev_t, ev_v, dual)
-
-    @numba.njit
-    def t_legs(n, crew, active, x, twd, done, dt):
-        fp, ip, fs, is_, legs = crew[0], crew[1], crew[2], crew[3], crew[4]
-        for k in range(n):
-            K.legs_step(fp, ip, fs, is_, legs, active, k * dt, x, x, twd, done)
-
     out = {"boats": int(x.shape[0]), "steps": steps, "loop_us_per_step": round(1e6 * wall / steps, 2)}
     crew_t = tuple(crew)
     pieces = {
-        "physics": lambda n: t_physics(n, models, m_off, order, x, xn, ctl, tws, twd, active, dt, lim_speed, bad,
-                                       tuple(wp) + (wg,)),
-        "crew": lambda n: t_crew(n, crew_t, ev, auto, active, x, tws, twd, aws, awa, ctl, cdt, code, part, vals),
+        "physics": lambda n: t_physics(n, False, models, m_off, order, x, xn, ctl, tws, twd, active, dt, lim_speed,
+                                       bad, tuple(wp) + (wg,)),
+        "crew": lambda n: t_crew(n, False, 300.0, crew_t, ev, auto, active, x, tws, twd, aws, awa, ctl, cdt, code,
+                                 part, vals),
         "apparent": lambda n: t_apparent(n, models, m_off, order, x, ctl, tws, twd, aws, awa),
         "wind": lambda n: t_wind(n, wp, x, dt),
         "legs": lambda n: t_legs(n, crew_t, active, x, twd, done, dt),

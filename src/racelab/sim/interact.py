@@ -270,6 +270,17 @@ def _clear_ratio(x, p, q, vx, vy, ve, vn, cd):
 
 
 @njit(error_model="numpy")
+def _search_turn(k, step_a, lo, lim):
+    """The k-th turn of the avoidance search (0, +a, -a, +2a, -2a, ...: alternating away from and towards
+    the wind) and where it lies: 0 inside [lo, lim], -1 outside (skip it), +1 outside on both sides
+    from here on (stop)."""
+    a_try = (k // 2 + k % 2) * step_a * (1.0 if k % 2 == 1 or k == 0 else -1.0)
+    if a_try > lim or a_try < lo:
+        return a_try, (1 if (a_try > lim and -a_try < lo) else -1)
+    return a_try, 0
+
+
+@njit(error_model="numpy")
 def _vo_joint(x, p, qs, cds, sides, m, twd, ve, vn, sp, max_duck, bl, prev):
     """The smallest course change of p (2 deg steps, alternating away from and towards the wind), between
     close-hauled (|TWA| 40 deg) and |TWA| max_duck, whose straight track at speed sp passes each of the m
@@ -317,10 +328,10 @@ def _vo_joint(x, p, qs, cds, sides, m, twd, ve, vn, sp, max_duck, bl, prev):
     # the answer; the hull sweep (the costly test) is evaluated only for turns that pass the others. The
     # same turn as the full search below, which runs only when no turn clears under all constraints.
     for k in range(0, 181):
-        a_try = (k // 2 + k % 2) * step_a * (1.0 if k % 2 == 1 or k == 0 else -1.0)
-        if a_try > lim or a_try < lo:
-            if a_try > lim and -a_try < lo:
-                break
+        a_try, where = _search_turn(k, step_a, lo, lim)
+        if where > 0:
+            break
+        if where < 0:
             continue
         if (luff_only and a_try > 0.0) or (bear_only and a_try < 0.0):
             continue
@@ -352,10 +363,10 @@ def _vo_joint(x, p, qs, cds, sides, m, twd, ve, vn, sp, max_duck, bl, prev):
     best, best_r = 0.0, -1.0
     esc, esc_g = 0.0, -np.inf          # the turn that keeps the hulls farthest apart in the sweep
     for k in range(0, 181):
-        a_try = (k // 2 + k % 2) * step_a * (1.0 if k % 2 == 1 or k == 0 else -1.0)
-        if a_try > lim or a_try < lo:
-            if a_try > lim and -a_try < lo:
-                break
+        a_try, where = _search_turn(k, step_a, lo, lim)
+        if where > 0:
+            break
+        if where < 0:
             continue
         h2 = x[p, 2] + side * a_try
         vx, vy = sp * math.sin(h2), sp * math.cos(h2)
