@@ -326,14 +326,23 @@ def helm_tacking(is_, i):
 
 
 @_kernel()
+def _manoeuvre_allowed(is_, i, t, E, ev_mode, ev_noobs):
+    """Helmsman._manoeuvre's first checks (AWA mode, an observation): False after emitting the rejection."""
+    ev_n, ev_b, ev_c, ev_t, ev_v = E
+    if is_[i, IS_MODE] != M_AWA:
+        emit(ev_n, ev_b, ev_c, ev_t, ev_v, i, ev_mode, t, (float(is_[i, IS_MODE]),))
+        return False
+    if is_[i, IS_HAS_LAST] == 0:
+        emit(ev_n, ev_b, ev_c, ev_t, ev_v, i, ev_noobs, t, (0.0,))
+        return False
+    return True
+
+
+@_kernel()
 def helm_tack(fp, ip, fs, is_, i, t, E):
     """Helmsman.tack(t) on the last observation; returns True when accepted."""
     ev_n, ev_b, ev_c, ev_t, ev_v = E
-    if is_[i, IS_MODE] != M_AWA:
-        emit(ev_n, ev_b, ev_c, ev_t, ev_v, i, EV_REJ_TACK_MODE, t, (float(is_[i, IS_MODE]),))
-        return False
-    if is_[i, IS_HAS_LAST] == 0:
-        emit(ev_n, ev_b, ev_c, ev_t, ev_v, i, EV_REJ_TACK_NOOBS, t, (0.0,))
+    if not _manoeuvre_allowed(is_, i, t, E, EV_REJ_TACK_MODE, EV_REJ_TACK_NOOBS):
         return False
     twa = fs[i, FS_L_TWA]
     if not (abs(twa) < _PI / 2):
@@ -350,11 +359,7 @@ def helm_tack(fp, ip, fs, is_, i, t, E):
 def helm_gybe(fp, ip, fs, is_, i, t, E):
     """Helmsman.gybe(t) on the last observation (|TWA| >= 90 deg); returns True when accepted."""
     ev_n, ev_b, ev_c, ev_t, ev_v = E
-    if is_[i, IS_MODE] != M_AWA:
-        emit(ev_n, ev_b, ev_c, ev_t, ev_v, i, EV_REJ_GYBE_MODE, t, (float(is_[i, IS_MODE]),))
-        return False
-    if is_[i, IS_HAS_LAST] == 0:
-        emit(ev_n, ev_b, ev_c, ev_t, ev_v, i, EV_REJ_GYBE_NOOBS, t, (0.0,))
+    if not _manoeuvre_allowed(is_, i, t, E, EV_REJ_GYBE_MODE, EV_REJ_GYBE_NOOBS):
         return False
     twa = fs[i, FS_L_TWA]
     if abs(twa) < _PI / 2:
