@@ -14,7 +14,7 @@ pygame = pytest.importorskip("pygame")
 from racelab.errors import ConfigError  # noqa: E402
 from racelab.helm.console import CAMERAS, HelmConsole, InputMapper, check_camera_limits  # noqa: E402
 from racelab.helm.inputs import human_navigator, navigators_from_inputs, read_input_log  # noqa: E402
-from racelab.helm.session import HelmSession, sail  # noqa: E402
+from racelab.helm.session import HelmSession, last_wind, sail  # noqa: E402
 from racelab.physics.dynamics import S  # noqa: E402
 from racelab.sim.race import run_race  # noqa: E402
 from racelab.sim.scenario import load_scenario  # noqa: E402
@@ -301,14 +301,15 @@ def test_a_fast_session_streams_fewer_rows_but_every_event():
         view = 0
 
         def __init__(self):
-            self.rows, self.events = 0, []
+            self.rows, self.events, self.winds = 0, [], 0
 
         def set_view(self, k):
             self.view = k
 
-        def log_step(self, t, step, x, controls, events, obs=None):
+        def log_step(self, t, step, x, controls, events, obs=None, wind=None):
             self.rows += 1
             self.events += list(events)
+            self.winds += wind is not None
 
     sc = _short(20.0)
     nav = human_navigator(sc, "A", [(5.0, "tack", 0)])
@@ -316,5 +317,47 @@ def test_a_fast_session_streams_fewer_rows_but_every_event():
     session = HelmSession(nav, live=live, speed=50.0)
     res = run_race(sc, navigators={"A": nav}, on_step=session)
     lg = res.log
-    session.flush_stream(float(lg.t[-1]), len(lg.t) - 1, lg.states[-1], {k: v[-1] for k, v in lg.controls.items()})
+    session.flush_stream(float(lg.t[-1]), len(lg.t) - 1, lg.states[-1], {k: v[-1] for k, v in lg.controls.items()},
+                         wind=last_wind(lg))
     assert live.rows < len(lg.t) / 2 and live.events == res.events
+    assert live.winds == live.rows                # the engine hands the session every boat's wind
+
+
+@pytest.mark.parametrize("engine", ["fleet", "reference"])
+def test_the_session_streams_every_boats_wind(tmp_path, engine):
+    """A person's race through HelmSession into a memory LiveStream, decimated (50x): every boat's
+    AWA/TWS/TWD plots at the streamed steps equal the race log's at those steps."""
+    pytest.importorskip("rerun")
+    from rerun.chunk import RrdReader
+
+    from racelab.record.live import LiveStream
+    from racelab.record.rerun_rec import KNOT
+    from racelab.sim.run import run
+
+    sc = _short(20.0)
+    nav = human_navigator(sc, "A", [(5.0, "tack", 0)])
+    live = LiveStream(sc, mode="memory", human="A")
+    session = HelmSession(nav, live=live, speed=50.0)
+    res = run(sc, engine=engine, navigators={"A": nav}, on_step=session)
+    lg = res.log
+    session.flush_stream(float(lg.t[-1]), len(lg.t) - 1, lg.states[-1], {k: v[-1] for k, v in lg.controls.items()},
+                         wind=last_wind(lg))
+    live.close()
+    path = tmp_path / "live.rrd"
+    path.write_bytes(live.drain())
+    got: dict = {}
+    for chunk in RrdReader(path).store().stream():
+        rb = chunk.to_record_batch()
+        ent = str(chunk.entity_path).lstrip("/")
+        if ent.startswith("race/plots/") and "step" in rb.schema.names and "Scalars:scalars" in rb.schema.names:
+            steps = rb.column("step").to_pylist()
+            vals = [float(np.ravel(v)[0]) for v in rb.column("Scalars:scalars").to_pylist()]
+            got.setdefault(ent, {}).update(zip(steps, vals))
+    for i, b in enumerate(("A", "B", "C")):
+        want = {"awa": (np.degrees(lg.awa[:, i]) + 180.0) % 360.0 - 180.0, "tws": lg.tws[:, i] / KNOT,
+                "twd": np.degrees(lg.twd[:, i]) % 360.0}
+        for q, w in want.items():
+            rows = got[f"race/plots/{q}/{b}"]
+            assert 2 <= len(rows) == len(got[f"race/plots/speed/{b}"]) < len(lg.t), (b, q)
+            k = np.array(sorted(rows))
+            np.testing.assert_allclose([rows[j] for j in k], w[k], rtol=0, atol=1e-12, err_msg=f"{b} {q}")

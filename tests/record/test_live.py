@@ -101,3 +101,79 @@ def test_viewpoints_follow_the_boat_and_can_be_switched(tmp_path):
         ents[str(chunk.entity_path).lstrip("/")] += chunk.to_record_batch().num_rows
     assert ents["race/boats/A/follow"] >= len(res.log.t)
     assert camera_path("A", "chase") in ents and camera_path(None, "committee") in ents
+
+
+def _scalars(path):
+    """entity path -> (sim_time [s], Scalars values), sorted by time, for every temporal Scalars entity."""
+    got = defaultdict(lambda: ([], []))
+    for chunk in RrdReader(path).store().stream():
+        rb = chunk.to_record_batch()
+        if "sim_time" not in rb.schema.names or "Scalars:scalars" not in rb.schema.names:
+            continue
+        ent = str(chunk.entity_path).lstrip("/")
+        got[ent][0].extend(td.total_seconds() for td in rb.column("sim_time").to_pandas())
+        got[ent][1].extend(float(np.ravel(v)[0]) for v in rb.column("Scalars:scalars").to_pylist())
+    out = {}
+    for ent, (t, v) in got.items():
+        k = np.argsort(t, kind="stable")
+        out[ent] = (np.asarray(t)[k], np.asarray(v)[k])
+    return out
+
+
+@pytest.mark.parametrize("engine", ["fleet", "reference"])
+def test_every_boats_wind_is_streamed_and_equals_the_logged_one(tmp_path, engine):
+    """The engines hand a hook that declares ``wind`` every boat's wind; the live AWA/TWS/TWD/VMG/sheet
+    plots of every boat then equal the race log's (and the replay's formulas: rerun_rec._send_race)."""
+    from racelab.record.rerun_rec import KNOT, SHEET_LIMIT
+    from racelab.physics.dynamics import S
+    from racelab.sim.run import run
+
+    sc = dataclasses.replace(load_scenario("test_case_1"), t_max=20.0)   # 3 boats, fleet interactions on
+    live = LiveStream(sc, mode="memory", human="A")
+
+    def on_step(t, step, x, controls, ev, wind):
+        live.log_step(t, step, x, controls, ev, wind=wind)
+
+    res = run(sc, engine=engine, on_step=on_step)
+    live.close()
+    path = tmp_path / "live.rrd"
+    path.write_bytes(live.drain())
+    data = _scalars(path)
+    lg = res.log
+    n = len(lg.t)
+    rows = defaultdict(int)
+    for chunk in RrdReader(path).store().stream():
+        rb = chunk.to_record_batch()
+        if "sim_time" in rb.schema.names:
+            rows[str(chunk.entity_path).lstrip("/")] += rb.num_rows
+    for i, b in enumerate(("A", "B", "C")):
+        e = entity_paths(b)
+        awa, tws, twd = lg.awa[:, i], lg.tws[:, i], lg.twd[:, i]
+        psi, u, v = lg.states[:, i, S.PSI], lg.states[:, i, S.U], lg.states[:, i, S.V]
+        xdot, ydot = u * np.sin(psi) + v * np.cos(psi), u * np.cos(psi) - v * np.sin(psi)
+        want = {"awa": (np.degrees(awa) + 180.0) % 360.0 - 180.0, "tws": tws / KNOT, "twd": np.degrees(twd) % 360.0,
+                "vmg": (xdot * np.sin(twd) + ydot * np.cos(twd)) / KNOT,
+                "sheet": np.degrees(-np.clip(awa / 2, -SHEET_LIMIT, SHEET_LIMIT))}
+        for q, w in want.items():
+            t_, got = data[e[f"plot:{q}"]]
+            np.testing.assert_allclose(t_, lg.t, atol=1e-6, err_msg=f"{b} {q}")
+            # the same float64 arithmetic but vmg (u cos twa + v sin twa == the replay's
+            # xdot sin twd + ydot cos twd to round-off: 1e-9 kn is far below any display)
+            np.testing.assert_allclose(got, w, rtol=0, atol=1e-9 if q == "vmg" else 1e-12, err_msg=f"{b} {q}")
+        for sail in ("main", "jib"):
+            assert rows[f"race/boats/{b}/yacht/{sail}"] == n
+
+
+def test_without_wind_the_persons_boat_still_gets_its_observation(tmp_path):
+    """An older caller (no ``wind``): the person's boat's wind plots from ``obs``, none for the others."""
+    sc = dataclasses.replace(load_scenario("test_case_1"), t_max=4.0)
+    nav = HumanNavigator([], shadow=False)
+    live = LiveStream(sc, mode="memory", human="A")
+    res = run_race(sc, navigators={"A": nav},
+                   on_step=lambda t, step, x, c, ev: live.log_step(t, step, x, c, ev, obs=nav.last_ctx))
+    live.close()
+    path = tmp_path / "live.rrd"
+    path.write_bytes(live.drain())
+    data = _scalars(path)
+    assert len(data["race/plots/awa/A"][1]) == len(res.log.t)
+    assert "race/plots/awa/B" not in data and "race/plots/tws/C" not in data

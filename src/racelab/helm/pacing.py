@@ -190,9 +190,9 @@ def bench_realtime(scenario="test_case_1", *, boat: str | None = "A", speed: flo
     pacer = session.pacer
     busy: list[float] = []
 
-    def on_step(t, step, x, controls, new_events):
+    def on_step(t, step, x, controls, new_events, wind=None):     # ``wind``: every boat's, for the stream
         w0 = time.perf_counter()
-        out = session(t, step, x, controls, new_events)
+        out = session(t, step, x, controls, new_events, wind=wind)
         busy.append(time.perf_counter() - w0 - pacer.slept[-1])     # the hook's work, not its wait
         return out
 

@@ -9,7 +9,10 @@
    keep polling and drawing, then shift the pacing origin by the pause;
 3. update and (at most ``fps`` times a second of wall time) redraw the console;
 4. stream the step live (:class:`racelab.record.live.LiveStream`), if any, at most ``stream_hz``
-   rows a second of wall time (every step at 1x; events of skipped steps go with the next row);
+   rows a second of wall time (every step at 1x; events of skipped steps go with the next row), with
+   the step's wind at every boat (the hook's ``wind``, :class:`racelab.sim.loop.StepWind`, which the
+   engines hand to it because it declares the parameter), so every boat's AWA/TWS/TWD/VMG and sails
+   are streamed;
 5. return True (stop the race) when the window was closed or Esc pressed.
 
 :func:`sail` runs the whole thing and records the race like any other (``write_race`` + ``write_rrd``)
@@ -51,13 +54,18 @@ class HelmSession:
     def speed_is_unpaced(self) -> bool:
         return self.pacer is None
 
-    def flush_stream(self, t, step, x, controls):
-        """Stream the last step if it was skipped (call after the race)."""
+    def flush_stream(self, t, step, x, controls, wind=None):
+        """Stream the last step if it was skipped (call after the race; ``wind``: that step's
+        :class:`~racelab.sim.loop.StepWind`, e.g. :func:`last_wind` of the log, optional)."""
         if self.live is not None and self._pending:
-            self.live.log_step(t, step, x, controls, self._pending, obs=self.nav.last_ctx)
-            self._pending = []
+            self._stream(t, step, x, controls, wind)
 
-    def __call__(self, t, step, x, controls, new_events):
+    def _stream(self, t, step, x, controls, wind):
+        kw = {} if wind is None else {"wind": wind}    # a live sink without ``wind`` still works without it
+        self.live.log_step(t, step, x, controls, self._pending, obs=self.nav.last_ctx, **kw)
+        self._pending = []
+
+    def __call__(self, t, step, x, controls, new_events, wind=None):
         if self.pacer is not None:
             self.pacer.wait(t)
         con = self.console
@@ -86,11 +94,18 @@ class HelmSession:
             now = time.perf_counter()
             if now - self._last_stream >= 1.0 / self.stream_hz - 1e-4 or self.speed_is_unpaced:
                 self._last_stream = now
-                self.live.log_step(t, step, x, controls, self._pending, obs=self.nav.last_ctx)
-                self._pending = []
+                self._stream(t, step, x, controls, wind)   # logged now: the engine's arrays need no copy
                 self.streamed += 1
         self.steps += 1
         return bool(con is not None and con.quit)
+
+
+def last_wind(log):
+    """The wind of a :class:`~racelab.sim.loop.RaceLog`'s last row as a :class:`~racelab.sim.loop.StepWind`
+    (what the ``on_step`` hook got at that step)."""
+    from racelab.sim.loop import StepWind
+
+    return StepWind(log.aws[-1], log.awa[-1], log.tws[-1], log.twd[-1])
 
 
 def sail(scenario, boat: str, *, speed: float = 1.0, cam_min: float = 50.0, cam_max: float = 5000.0,
@@ -161,7 +176,8 @@ def sail(scenario, boat: str, *, speed: float = 1.0, cam_min: float = 50.0, cam_
         res = run(sc, engine=engine, navigators={boat: nav}, on_step=session)
         lg = res.log
         if len(lg.t):
-            session.flush_stream(float(lg.t[-1]), len(lg.t) - 1, lg.states[-1], {k: v[-1] for k, v in lg.controls.items()})
+            session.flush_stream(float(lg.t[-1]), len(lg.t) - 1, lg.states[-1], {k: v[-1] for k, v in lg.controls.items()},
+                                 wind=last_wind(lg))
     finally:
         restore_priority(granted)
         console.close()

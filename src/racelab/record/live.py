@@ -3,13 +3,18 @@
 :class:`LiveStream` logs one row per simulation step (``rr.log``, ~70 us a call: fine live, see
 RECIPES.md; a finished race is written columnar by :func:`racelab.record.rerun_rec.write_rrd`). It uses
 the file recording's entity paths, statics and blueprint (:mod:`racelab.record.rerun_rec`), so the
-live view and the replay look the same:
+live view and the replay look the same (and the same formulas: sheeting
+``beta = -clip(awa / 2, -80 deg, 80 deg)``, awa in (-180, 180] deg, tws in kn, twd in [0, 360) deg,
+vmg = ``u cos twa + v sin twa`` in kn, which is the replay's ``xdot sin twd + ydot cos twd``):
 
 ``race/boats/{b}/yacht``                pose (Transform3D) and the static yacht
-``race/boats/{b}/yacht/rudder|main|jib``  rudder angle; sheeting (the person's boat: from its AWA)
+``race/boats/{b}/yacht/rudder|main|jib``  rudder angle; sheeting (from the boat's AWA: ``wind``)
 ``race/boats/{b}/track``                one two-point segment per step
-``race/plots/{speed,heel,rudder,reef,flat,twist}/{b}``  every boat; ``awa``, ``tws``, ``twd``, ``vmg``,
-                                        ``sheet`` for the person's boat (the hook sees its observation only)
+``race/plots/{speed,heel,rudder,reef,flat,twist}/{b}``  every boat
+``race/plots/{awa,tws,twd,vmg,sheet}/{b}``  every boat, from the step's wind (``log_step(..., wind=)``:
+                                        the engines' :class:`racelab.sim.loop.StepWind`, handed to an
+                                        ``on_step`` hook that declares ``wind``); without it, the
+                                        person's boat only, from its observation ``obs``
 ``race/meta``                           a static note: live, who sails which boat
 ``race/log/{b}``                        the step's events (TextLog; who='human' and 'shadow' included)
 ``race/boats/{b}/follow``               position + heading (no heel): the chase cameras' frame;
@@ -36,7 +41,7 @@ import rerun as rr
 from racelab.physics.dynamics import S
 from racelab.record.rerun_rec import (APP_ID, CAMERAS, FIXED_CAMERAS, KNOT, SHEET_LIMIT, _course_statics,
                                       _event_text, _LEVELS, _log_boat_cameras, _log_fixed_cameras, _log_yacht_statics,
-                                      _pose_quat, _quat_z, blueprint, boat_color)
+                                      _pose_quat, _quat_z, _wrap_deg, blueprint, boat_color)
 
 MODES = ("spawn", "serve", "memory")
 #: the live viewer's viewpoints (the replay's, :data:`racelab.record.rerun_rec.CAMERAS` on the person's
@@ -53,7 +58,7 @@ class LiveStream:
     mode : str
         ``'spawn'``, ``'serve'``, ``'memory'`` or a ``rerun+http://.../proxy`` URL.
     human : str, optional
-        The person's boat (its AWA/TWS/TWD/VMG come from ``obs``).
+        The person's boat (its AWA/TWS/TWD/VMG come from ``obs`` when :meth:`log_step` is given no ``wind``).
     port : int
         gRPC port for ``'serve'`` / ``'spawn'``.
     """
@@ -133,19 +138,33 @@ class LiveStream:
             rec.log(f"{base}/yacht", rr.Points3D([(0.0, 0.0, g["mh"] * 1.1)], labels=[b.name], colors=[color],
                                                  radii=[0.01], show_labels=True), static=True)
             rec.log(f"{base}/track", rr.LineStrips3D.from_fields(colors=[color], radii=[0.4]), static=True)
-            for q in ("speed", "heel", "rudder", "reef", "flat", "twist") + (
-                    ("awa", "tws", "twd", "vmg", "sheet") if b.name == self.human else ()):
+            for q in ("speed", "heel", "rudder", "reef", "flat", "twist", "awa", "tws", "twd", "vmg", "sheet"):
                 rec.log(f"race/plots/{q}/{b.name}", rr.SeriesLines(colors=[color], names=[b.name], widths=[1.5]),
                         static=True)
 
-    def log_step(self, t: float, step: int, x, controls: dict, events=(), obs=None) -> None:
+    def log_step(self, t: float, step: int, x, controls: dict, events=(), obs=None, wind=None) -> None:
         """Log one step: states ``x`` (N, 8), actuators, the step's events ``(t, i, who, kind, detail,
-        values)``; ``obs`` the person's boat's NavContext or Observation (optional)."""
+        values)``.
+
+        ``wind`` (optional): the step's wind at every boat, anything with arrays (N,) ``awa`` [rad],
+        ``tws`` [m/s], ``twd`` [rad] (the engines' :class:`racelab.sim.loop.StepWind`, ``aws`` unused):
+        then AWA/TWS/TWD/VMG, the sheeting angle and the sails are logged for every boat, as in the
+        replay. Without it, ``obs`` (optional: the person's boat's NavContext or Observation) gives
+        them for the person's boat only. Everything is logged before returning: nothing is kept.
+        """
         rec = self.rec
         rec.set_time("sim_time", duration=float(t))
         rec.set_time("step", sequence=int(step))
         x = np.asarray(x, float)
         delta = np.asarray(controls["delta"], float)
+        if wind is not None:
+            # every boat's plot values at once (the replay's formulas, rerun_rec._send_race)
+            awa = np.asarray(wind.awa, float)
+            twd = np.asarray(wind.twd, float)
+            twa = np.mod(twd - x[:, S.PSI] + np.pi, 2.0 * np.pi) - np.pi
+            beta = -np.clip(awa / 2.0, -SHEET_LIMIT, SHEET_LIMIT)
+            rows = {"awa": _wrap_deg(awa), "tws": np.asarray(wind.tws, float) / KNOT, "twd": np.degrees(twd) % 360.0,
+                    "vmg": (x[:, S.U] * np.cos(twa) + x[:, S.V] * np.sin(twa)) / KNOT}
         for i, b in enumerate(self.names):
             s = x[i]
             if not np.all(np.isfinite(s)):
@@ -168,17 +187,13 @@ class LiveStream:
                 if self._trim.get((b, q)) != v:
                     self._trim[(b, q)] = v
                     rec.log(f"race/plots/{q}/{b}", rr.Scalars(v))
-            if b == self.human and obs is not None:
+            if wind is not None:
+                self._log_wind(b, g, float(beta[i]), {q: float(v[i]) for q, v in rows.items()})
+            elif b == self.human and obs is not None:
                 o = getattr(obs, "obs", obs)
-                beta = -min(max(o.awa / 2.0, -SHEET_LIMIT), SHEET_LIMIT)
-                for sail in ("main", "jib"):
-                    rec.log(f"{base}/yacht/{sail}", rr.Transform3D(translation=g[f"{sail}_pivot"], quaternion=_quat_z(beta)))
-                rec.log(f"race/plots/sheet/{b}", rr.Scalars(math.degrees(beta)))
-                rec.log(f"race/plots/awa/{b}", rr.Scalars(math.degrees(o.awa)))
-                rec.log(f"race/plots/tws/{b}", rr.Scalars(o.tws / KNOT))
-                rec.log(f"race/plots/twd/{b}", rr.Scalars(math.degrees(o.twd) % 360.0))
-                vmg = o.u * math.cos(o.twa) + o.v * math.sin(o.twa)
-                rec.log(f"race/plots/vmg/{b}", rr.Scalars(vmg / KNOT))
+                self._log_wind(b, g, -min(max(o.awa / 2.0, -SHEET_LIMIT), SHEET_LIMIT),
+                               {"awa": float(_wrap_deg(o.awa)), "tws": o.tws / KNOT, "twd": math.degrees(o.twd) % 360.0,
+                                "vmg": (o.u * math.cos(o.twa) + o.v * math.sin(o.twa)) / KNOT})
         dt = float(self.scenario.dt)
         for ev in events:                 # at their own times (a decimated stream hands several steps' events)
             tt, i, who, kind, detail, values = ev
@@ -190,6 +205,15 @@ class LiveStream:
             rec.log(path, rr.TextLog(_event_text(who, kind, detail, values), level=_LEVELS.get(who, "INFO")))
         self._prev = x.copy()
         self.rows += 1
+
+    def _log_wind(self, b: str, g: dict, beta: float, rows: dict) -> None:
+        """One boat's sails (sheeting angle ``beta`` [rad]) and its wind plots (``rows``: display units)."""
+        rec = self.rec
+        for sail in ("main", "jib"):
+            rec.log(f"race/boats/{b}/yacht/{sail}", rr.Transform3D(translation=g[f"{sail}_pivot"], quaternion=_quat_z(beta)))
+        rec.log(f"race/plots/sheet/{b}", rr.Scalars(math.degrees(beta)))
+        for q, v in rows.items():
+            rec.log(f"race/plots/{q}/{b}", rr.Scalars(v))
 
     def set_view(self, index: int) -> str:
         """Make viewpoint ``VIEWS[index]`` (modulo their number) the viewer's active 3-D tab; returns its name."""

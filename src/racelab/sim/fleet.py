@@ -39,7 +39,7 @@ from racelab.errors import ConfigError
 from racelab.physics import fast as _fast
 from racelab.physics.dynamics import HEALTH_MESSAGES, N_STATE, S, health
 from racelab.sim.interact import InteractionParams, Interactions
-from racelab.sim.loop import CONTROL_FIELDS, RaceLog, _observation, control_steps
+from racelab.sim.loop import CONTROL_FIELDS, RaceLog, _observation, control_steps, step_hook
 from racelab.sim.race import (RaceResult, Scenario, _dynamic, _speed_grid, _targets, _trim_table, initial_state,
                              race_result, race_wind)
 from racelab.units import wrap_pi
@@ -167,7 +167,8 @@ def _wind_groups(races):
 
 
 def _engine(scenarios, externals, interactions, on_step, compiled=None):
-    """Step all races together; returns one RaceLog per race."""
+    """Step all races together; returns one RaceLog per race. ``on_step``: None or a hook in
+    :func:`racelab.sim.loop.step_hook`'s form (``run_fleet`` wraps the caller's)."""
     if interactions is not None and not isinstance(interactions, InteractionParams):
         raise ConfigError("interactions", f"expected InteractionParams or None, got {type(interactions).__name__}")
     t_setup = time.perf_counter()
@@ -295,7 +296,7 @@ def _engine(scenarios, externals, interactions, on_step, compiled=None):
             if on_step is not None:
                 new = events[0][n_ev:]
                 n_ev = len(events[0])
-                if on_step(t, step, x, c, new):
+                if on_step(t, step, x, c, new, aws, awa, tw_eff, td_eff):     # step_hook's form (run_fleet)
                     aborted = "stopped by the caller"
                     break
             # races that end at this step (time limit, or no boat racing)
@@ -468,7 +469,12 @@ def run_fleet(sc: Scenario, *, interactions: InteractionParams | None = Interact
         (optionally ``needs_state`` and ``new_leg(leg, t)``): a person at the helm, an input replay.
     on_step : callable, optional
         ``on_step(t, step, x, controls, new_events)`` after each recorded step; a truthy return stops
-        the race (``aborted = 'stopped by the caller'``).
+        the race (``aborted = 'stopped by the caller'``). A hook that declares a ``wind`` parameter (or
+        ``**kwargs``) also gets ``wind=StepWind(aws, awa, tws, twd)`` (:class:`racelab.sim.loop.StepWind`),
+        the step's wind at every boat (read-only (N,) arrays, m/s and rad; ``tws``/``twd`` the
+        effective true wind, wind shadows included; the log's row): :func:`racelab.sim.loop.step_hook`
+        reads the signature once, so 5-argument hooks work unchanged. The arrays (and ``x``,
+        ``controls``) are the engine's working buffers, overwritten by the next step: copy what you keep.
     compiled : bool, optional
         The step loop: None (default) runs it compiled (:mod:`racelab.sim.fleet_loop`) when it can (numba,
         no Python crews, no ``on_step``, :class:`~racelab.wind.models.WindField` winds) and in Python
@@ -479,7 +485,7 @@ def run_fleet(sc: Scenario, *, interactions: InteractionParams | None = Interact
     RaceResult
         As :func:`~racelab.sim.race.run_race`. Ctrl-C returns the partial race with ``log.aborted`` set.
     """
-    _, logs = _engine([sc], [external], interactions, on_step, compiled)
+    _, logs = _engine([sc], [external], interactions, step_hook(on_step), compiled)
     return race_result(sc, logs[0])
 
 

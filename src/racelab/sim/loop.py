@@ -12,9 +12,10 @@ the recording layer (and tests) consume.
 
 from __future__ import annotations
 
+import inspect
 import math
 from dataclasses import dataclass, field
-from typing import Callable, Protocol, Sequence
+from typing import Callable, NamedTuple, Protocol, Sequence
 
 import numpy as np
 
@@ -64,6 +65,61 @@ def control_steps(dt: float, control_dt: float) -> int:
     return int(round(n))
 
 
+class StepWind(NamedTuple):
+    """The wind of one step at every boat, as an ``on_step`` hook that asks for it gets it (``wind=``).
+
+    Each field is a read-only ndarray (N,) over the race's boats, in the order of ``x``: the values
+    the engine logs for the step (``RaceLog.aws/awa/tws/twd`` row ``step``), i.e. the wind the
+    physics and the crews use (with the fleet engine's wind shadows, the *effective* true wind).
+    The arrays are views of the engine's working buffers, which the next step may overwrite: a hook
+    that keeps them past its return must copy them (``np.array(wind.tws)``).
+    """
+
+    aws: np.ndarray   #: apparent wind speed [m/s]
+    awa: np.ndarray   #: apparent wind angle [rad], + = wind from starboard
+    tws: np.ndarray   #: true wind speed at the boat [m/s]
+    twd: np.ndarray   #: true wind direction at the boat (from, clockwise from north) [rad]
+
+
+def _read_only(a) -> np.ndarray:
+    v = np.asarray(a).view()
+    v.flags.writeable = False
+    return v
+
+
+def hook_takes_wind(on_step) -> bool:
+    """True when the callable ``on_step`` accepts a ``wind`` keyword (a parameter named ``wind`` that
+    can be passed by keyword, or ``**kwargs``); False for the plain 5-argument hooks, and for callables
+    whose signature cannot be read."""
+    try:
+        params = inspect.signature(on_step).parameters.values()
+    except (TypeError, ValueError):
+        return False
+    return any(p.kind is p.VAR_KEYWORD or (p.name == "wind" and p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY))
+               for p in params)
+
+
+def step_hook(on_step):
+    """The engines' form of an ``on_step`` hook: ``hook(t, step, x, controls, new_events, aws, awa, tws, twd)``.
+
+    The signature of ``on_step`` is read once, here (:func:`hook_takes_wind`): a hook that takes
+    ``wind`` is called ``on_step(t, step, x, controls, new_events, wind=StepWind(...))`` (read-only
+    views, see :class:`StepWind`); any other hook ``on_step(t, step, x, controls, new_events)``, as
+    before. ``None`` stays ``None``; a hook already in this form is returned as is.
+    """
+    if on_step is None or getattr(on_step, "_racelab_step_hook", False):
+        return on_step
+    if hook_takes_wind(on_step):
+        def hook(t, step, x, controls, new_events, aws, awa, tws, twd):
+            return on_step(t, step, x, controls, new_events,
+                           wind=StepWind(_read_only(aws), _read_only(awa), _read_only(tws), _read_only(twd)))
+    else:
+        def hook(t, step, x, controls, new_events, aws, awa, tws, twd):
+            return on_step(t, step, x, controls, new_events)
+    hook._racelab_step_hook = True
+    return hook
+
+
 def _observation(t: float, xi: np.ndarray, tws: float, twd: float, aws: float, awa: float, rudder: float):
     """The crew's view of one boat."""
     from racelab.crew.base import Observation  # the crew layer defines it; imported lazily
@@ -85,7 +141,7 @@ def simulate(models: Sequence[DynamicModel], x0: np.ndarray, crews: Sequence[Cre
              control_dt: float = 0.2, controls0: dict | None = None,
              finished: Callable[[float, np.ndarray, np.ndarray], np.ndarray] | None = None,
              fast: bool | None = None, abort_returns: bool = True,
-             on_step: Callable[[float, int, np.ndarray, dict, list], object] | None = None) -> RaceLog:
+             on_step: Callable[..., object] | None = None) -> RaceLog:
     """Run a race.
 
     Parameters
@@ -112,6 +168,11 @@ def simulate(models: Sequence[DynamicModel], x0: np.ndarray, crews: Sequence[Cre
         ``on_step(t, step, x, controls, new_events)`` after each recorded step (states ``x`` (N, 8),
         the actuator arrays, the events added in this step): the hook for wall-clock pacing and live
         streaming. A truthy return value ends the race there (``aborted`` = 'stopped by the caller').
+        A hook that declares a ``wind`` parameter (or ``**kwargs``) is also given
+        ``wind=StepWind(aws, awa, tws, twd)``, the step's wind at every boat (read-only arrays (N,),
+        SI units and radians, equal to the log's row; see :class:`StepWind` and :func:`step_hook`);
+        the signature is read once, before the loop, so 5-argument hooks work unchanged. ``x``,
+        ``controls`` and the wind arrays are the loop's working arrays: copy what you keep.
     fast : bool, optional
         Step with the numba kernels of :mod:`racelab.physics.fast` (default: when numba compiled
         them); ``False`` uses the NumPy reference path. Both give the same race to round-off.
@@ -131,6 +192,7 @@ def simulate(models: Sequence[DynamicModel], x0: np.ndarray, crews: Sequence[Cre
         raise ConfigError("t_max_s", f"must be a positive number of seconds, got {t_max!r}")
     k_ctl = control_steps(dt, control_dt)
     n_steps = int(math.ceil(t_max / dt - 1e-9))
+    on_step = step_hook(on_step)
     # group yachts by model so that each group steps in one vectorised call
     groups: dict[int, list[int]] = {}
     uniq: dict[int, DynamicModel] = {}
@@ -203,7 +265,7 @@ def simulate(models: Sequence[DynamicModel], x0: np.ndarray, crews: Sequence[Cre
                 ctl_log[k][step] = c[k]
             aws_log[step], awa_log[step], tws_log[step], twd_log[step] = aws, awa, tws, twd
             last = step
-            if on_step is not None and on_step(t, step, x, c, events[n_ev:]):
+            if on_step is not None and on_step(t, step, x, c, events[n_ev:], aws, awa, tws, twd):
                 aborted = "stopped by the caller"
                 events.append((t, -1, "race", "aborted", aborted, {}))
                 break

@@ -322,7 +322,9 @@ def run_race(sc: Scenario, *, navigators: dict | None = None, on_step=None) -> R
 
     ``navigators`` maps boat names to a navigator that replaces the automatic one on that boat (a
     person at the helm, an input-log replay: see :class:`RaceCrew`); ``on_step`` is passed to
-    :func:`racelab.sim.loop.simulate` (wall-clock pacing, live streaming).
+    :func:`racelab.sim.loop.simulate` (wall-clock pacing, live streaming): ``on_step(t, step, x,
+    controls, new_events)``, plus ``wind=StepWind(aws, awa, tws, twd)`` (the step's wind at every
+    boat, :class:`racelab.sim.loop.StepWind`) when the hook declares ``wind`` or ``**kwargs``.
     """
     navigators = dict(navigators or {})
     unknown = set(navigators) - {b.name for b in sc.boats}

@@ -31,7 +31,12 @@ def run(sc: Scenario, *, engine: str = "fleet", navigators: dict | None = None, 
     navigators : dict, optional
         Boat name -> a navigator replacing the automatic one (``step(ctx, helm)``, ``new_leg(leg, t)``).
     on_step : callable, optional
-        ``on_step(t, step, x, controls, new_events)`` after each step (pacing, live streaming).
+        ``on_step(t, step, x, controls, new_events)`` after each step (pacing, live streaming); a
+        truthy return stops the race. Both engines also pass ``wind=StepWind(aws, awa, tws, twd)``
+        (:class:`racelab.sim.loop.StepWind`: the step's wind at every boat, read-only (N,) arrays in
+        m/s and rad, equal to the log's row) to a hook that declares a ``wind`` parameter or
+        ``**kwargs`` (the signature is read once, :func:`racelab.sim.loop.step_hook`); 5-argument
+        hooks are called as before. The arrays are the engine's working buffers: copy what you keep.
     interactions : 'scenario', None or InteractionParams
         The fleet engine's interactions: the scenario's (default), none, or these.
     """
