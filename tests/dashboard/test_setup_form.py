@@ -78,3 +78,126 @@ def test_start_race_subprocess(tmp_path):
     proc._t.join(5)
     assert proc.returncode == 0, proc.status()
     assert "finished" in proc.status() and any((tmp_path / "rec").glob("tiny-s0-*/meta.parquet"))
+
+
+# ---- the dual tailer ------------------------------------------------------------------------------
+def _dual_values(boat=1, **extra):
+    """Form values that make boat ``boat`` of test_case_1 a dual-tailer crew (iacc, upwind plan): the
+    crew-level fixed-tailer trims cleared (as an emptied input submits them), two sails."""
+    p = f"boats[{boat}].crew."
+    vals = {p + "tailer": "dual", p + "reef": None, p + "flat": "", p + "twist_paper": None, p + "dual_plan": 0,
+            p + "sails[0].name": "main", p + "sails[0].reef": 0.9, p + "sails[0].flat": 0.8,
+            p + "sails[0].twist_paper": 0.95,
+            p + "sails[1].name": "genoa", p + "sails[1].area_m2": 300.0, p + "sails[1].flat": 0.9}
+    vals.update(extra)
+    return vals
+
+
+def test_the_dual_tailer_and_its_fields_match_the_scenario_loader(base):
+    """The form's tailer kinds and the dual tailer's ranges are racelab.sim.scenario's (the dashboard
+    repeats them: it may not import racelab.sim)."""
+    from racelab.crew.fleet_kernels import DUAL_MAX_SAILS
+    from racelab.sim import scenario as SC
+
+    _, _, fields = base
+    by = {f.path: f for f in fields}
+    assert by["boats[0].crew.tailer"].choices == SC.TAILER_KINDS == S.TAILER_KINDS
+    for key, lo, hi in ((k, *SC.SAIL_TRIM_RANGES[k]) for k in SC.SAIL_TRIM_RANGES):
+        f = by[f"boats[2].crew.sails[1].{key}"]
+        assert (f.lo, f.hi, f.lo_open, f.hi_open, f.optional) == (lo, hi, False, False, True), key
+    a = by["boats[0].crew.sails[0].area_m2"]
+    assert (a.lo, a.hi, a.lo_open, a.hi_open, a.unit) == (0.0, 5000.0, True, False, "m2")
+    assert by["boats[0].crew.sails[0].name"].kind == "str"
+    assert "boats[0].crew.sails[2].name" not in by          # iacc's plans have two sails each
+    d = by["boats[0].crew.dual_plan"]
+    assert d.kind == "int" and (d.lo, d.hi) == (0, 2) and "0 = upwind, 1 = downwind" in d.label  # yd41 has 3 plans
+    assert S.DUAL_MAX_SAILS == DUAL_MAX_SAILS
+    assert set(SC.SAIL_KEYS) == {"name", "area_m2", *SC.SAIL_TRIM_RANGES}
+
+
+def test_a_dual_crew_round_trips_and_the_saved_toml_runs(base, tmp_path):
+    import dataclasses
+    import math
+
+    sc, ya, fields = base
+    new_sc, new_ya, err = S.apply_values(sc, ya, fields, _dual_values())
+    assert not err, err
+    crew = new_sc["boats"][1]["crew"]
+    assert crew["tailer"] == "dual" and not {"reef", "flat", "twist_paper"} & set(crew)
+    assert crew["sails"] == [{"name": "main", "reef": 0.9, "flat": 0.8, "twist_paper": 0.95},
+                             {"name": "genoa", "area_m2": 300.0, "flat": 0.9}]
+    assert S.validate(new_sc, new_ya) == []
+    assert "sails" not in new_sc["boats"][0].get("crew", {})      # empty slots write no table
+    path = S.save_scenario(new_sc, new_ya, ya, tmp_path, "dual_edit")
+    text = path.read_text()
+    assert text.count("[[boats.crew.sails]]") == 2
+    assert tomllib.loads(text)["boats"][1]["crew"] == crew
+    # the real loader accepts it, and the race runs (both engines)
+    from racelab.sim.run import run
+    from racelab.sim.scenario import load_scenario
+
+    loaded = load_scenario(path)
+    c = loaded.boats[1].crew
+    assert c.tailer == "dual" and c.dual.plan == 0
+    main, genoa = c.dual.sails
+
+    def const(surface):                           # a number in the file is a constant TrimSurface
+        assert len(surface.awa) == len(surface.aws) == 1
+        return surface.values[0][0]
+
+    assert (main.name, *map(const, (main.reef, main.flat, main.twist_paper))) == ("main", 0.9, 0.8, 0.95)
+    assert main.area == pytest.approx(ya["iacc"]["rig"]["sails"][0]["area"])     # the yacht's main
+    assert (genoa.name, genoa.area, *map(const, (genoa.reef, genoa.flat, genoa.twist_paper))) == \
+        ("genoa", 300.0, 1.0, 0.9, 1.0)
+    assert loaded.boats[0].crew.tailer == "vpp" and loaded.boats[2].crew.dual is None
+    short = dataclasses.replace(loaded, t_max=10.0)
+    for engine in ("fleet", "reference"):
+        res = run(short, engine=engine)
+        assert res.log.aborted is None and math.isfinite(float(res.log.states[-1, 1, 0]))
+    # loading the saved file back into the form shows the sails (and keeps them on a save without edits)
+    again = tomllib.loads(text)
+    f2 = S.scenario_fields(again, ya)
+    assert S.get_path(again, "boats[1].crew.sails[1].area_m2") == 300.0
+    shown = {f.path: S.get_path(again, f.path) for f in f2 if not f.path.startswith("yachts.")}
+    same, _, err2 = S.apply_values(again, ya, f2, {k: v for k, v in shown.items() if v is not None})
+    assert not err2 and same["boats"][1]["crew"] == crew
+
+
+@pytest.mark.parametrize("extra, message", [
+    ({"boats[1].crew.reef": 0.9}, 'boats[1].crew.reef: is not used with tailer = "dual"'),
+    ({"boats[1].crew.sails[0].name": None, "boats[1].crew.sails[0].reef": None, "boats[1].crew.sails[0].flat": None,
+      "boats[1].crew.sails[0].twist_paper": None, "boats[1].crew.sails[1].name": None,
+      "boats[1].crew.sails[1].area_m2": None, "boats[1].crew.sails[1].flat": None},
+     'boats[1].crew.sails: is required with tailer = "dual"'),
+    ({"boats[1].crew.sails[0].name": None}, "boats[1].crew.sails[0].name: is required"),
+    ({"boats[1].crew.sails[1].name": "main"}, "boats[1].crew.sails[1].name: sail 'main' is given twice"),
+    ({"boats[1].crew.sails[1].name": "spinnaker"}, "the yacht's sail 'spinnaker' is not in sail plan 0"),
+    ({"boats[1].crew.sails[1].name": "code0", "boats[1].crew.sails[1].area_m2": None},
+     "boats[1].crew.sails[1].area_m2: is required: the yacht has no sail named 'code0'"),
+    ({"boats[1].crew.dual_plan": 2}, "boats[1].crew.dual_plan: expected a sail plan index [0, 1]"),
+    ({"boats[1].crew.sails[0].reef": 0.2}, "boats[1].crew.sails[0].reef: 0.2 is outside the allowed range [0.3, 1]"),
+    ({"boats[1].crew.sails[1].area_m2": 0}, "boats[1].crew.sails[1].area_m2: 0 is outside the allowed range (0, 5000] m2"),
+    ({"boats[1].crew.tailer": "fixed", "boats[1].crew.reef": 0.9},
+     "boats[1].crew.sails: is only used with tailer = \"dual\" (the crew's tailer is 'fixed')"),
+])
+def test_dual_crew_mistakes_name_the_field(base, tmp_path, extra, message):
+    """Each refusal of racelab.sim.scenario for a dual crew is caught on the form, naming the field; the
+    loader refuses the same file."""
+    sc, ya, fields = base
+    new_sc, new_ya, err = S.apply_values(sc, ya, fields, _dual_values(**extra))
+    assert any(message in e for e in err), err
+    if "outside the allowed range" in message:
+        return                                    # the form refused the value: it is not in the scenario
+    from racelab.errors import ConfigError
+    from racelab.sim.scenario import load_scenario
+
+    with pytest.raises(ConfigError):
+        load_scenario(S.save_scenario(new_sc, new_ya, ya, tmp_path, "bad_dual"))
+
+
+def test_set_path_adds_and_skips_array_tables():
+    d = {"boats": [{"crew": {}}]}
+    S.set_path(d, "boats[0].crew.sails[1].name", "genoa")
+    assert d["boats"][0]["crew"]["sails"] == [{}, {"name": "genoa"}]
+    S.set_path(d, "boats[0].crew.sails[4].name", None)       # deleting what is not there changes nothing
+    assert len(d["boats"][0]["crew"]["sails"]) == 2

@@ -8,6 +8,14 @@ The dashboard may not import ``racelab.sim`` or ``racelab.yachts``: built-in sce
 read as TOML files (:mod:`racelab.dashboard.data`), and the ranges below repeat those documented in
 ``docs/scenario.md`` and ``docs/yacht-format.md``. They catch typing slips with a message naming the
 field and its allowed range; ``racelab race`` validates the saved file completely before it runs.
+
+Crew: ``tailer`` is one of :data:`TAILER_KINDS`. A ``dual`` tailer (docs/scenario.md, "Dual tailer")
+takes ``dual_plan`` (an index into the yacht's sail plans) and per boat as many sail slots as the
+yacht's largest plan has sails, ``boats[i].crew.sails[j].{name, area_m2, reef, flat, twist_paper}``
+(trims as numbers; a response-surface table already in the file is kept, not edited); an empty slot
+writes no ``[[boats.crew.sails]]`` table. :func:`validate` repeats the loader's rules for it (no
+crew-level reef/flat/twist_paper with ``dual``, no sails or dual_plan without it, a yacht's sail must
+be in the plan, another name needs ``area_m2``, each name once, at most :data:`DUAL_MAX_SAILS` sails).
 """
 
 from __future__ import annotations
@@ -73,16 +81,27 @@ _SCENARIO = [
     Field(0, "course.length_nm", "course length", "float", 0, 100, "NM", lo_open=True, optional=True),
 ]
 
+#: the crew's tailers (racelab.sim.scenario.TAILER_KINDS); ``dual`` trims each sail of a sail plan on
+#: its own (docs/scenario.md, "Dual tailer"): ``dual_plan`` and one ``[[boats.crew.sails]]`` table per sail
+TAILER_KINDS = ("vpp", "heel_pid", "fixed", "dual")
+#: a dual tailer's per-sail trims, as numbers (racelab.sim.scenario.SAIL_TRIM_RANGES; a response surface
+#: table in a loaded file is kept as it is, not edited here)
+DUAL_TRIMS = (("reef", "reef", 0.3, 1.0), ("flat", "flat", 0.1, 1.0),
+              ("twist_paper", "twist, paper's convention", 0.0, 1.0))
+#: a dual tailer's sail area (0, 5000] m2 and at most this many sails (racelab.crew.fleet_kernels.DUAL_MAX_SAILS)
+DUAL_AREA_M2 = (0.0, 5000.0)
+DUAL_MAX_SAILS = 7
+
 _CREW = [
     ("awa_ref_deg", "AWA setpoint upwind", "float", 10, 60, "deg", ()),
     ("header_threshold_deg", "tack on headers of at least", "float", 0.5, 45, "deg", ()),
     ("tack_style", "tack style", "choice", None, None, "", ("pid", "prescribed")),
     ("profile", "prescribed-tack profile", "choice", None, None, "",
      ("come_up_peak", "constant", "linear_ramp", "late_peak", "gentle")),
-    ("tailer", "tailer", "choice", None, None, "", ("vpp", "heel_pid", "fixed")),
-    ("reef", "fixed tailer: reef", "float", 0.3, 1, "", ()),
-    ("flat", "fixed tailer: flat", "float", 0.1, 1, "", ()),
-    ("twist_paper", "twist (paper's convention)", "float", 0, 1, "", ()),
+    ("tailer", "tailer", "choice", None, None, "", TAILER_KINDS),
+    ("reef", "fixed tailer: reef (not with dual)", "float", 0.3, 1, "", ()),
+    ("flat", "fixed tailer: flat (not with dual)", "float", 0.1, 1, "", ()),
+    ("twist_paper", "twist, paper's convention (not with dual)", "float", 0, 1, "", ()),
     ("rudder_rate_deg_s", "helm rate limit", "float", 1, 60, "deg/s", ()),
 ]
 
@@ -142,6 +161,10 @@ def set_path(d, path: str, value) -> None:
     cur = d
     for k, nxt in zip(toks[:-1], toks[1:], strict=True):
         if isinstance(k, int):
+            if k >= len(cur):            # a new table in an array (a dual sail slot): pad with empty ones
+                if value is None:
+                    return
+                cur.extend({} for _ in range(k + 1 - len(cur)))
             cur = cur[k]
         else:
             if k not in cur or not isinstance(cur[k], (dict, list)):
@@ -157,6 +180,41 @@ def set_path(d, path: str, value) -> None:
         cur[last] = value
 
 
+def _plans(yacht: dict | None) -> list[tuple[str, list[str]]]:
+    """A parsed yacht TOML's sail plans in file order (the index ``dual_plan`` counts): (name, sail names)."""
+    plans = get_path(yacht or {}, "rig.plans", {}) or {}
+    if not isinstance(plans, dict):
+        return []
+    return [(str(k), [v] if isinstance(v, str) else list(v)) for k, v in plans.items()]
+
+
+def _dual_fields(i: int, name: str, crew: dict, yacht: dict | None, yachts: dict) -> list[Field]:
+    """A boat's dual-tailer fields: ``dual_plan`` and sail slots ``sails[j].{name, area_m2, reef, flat,
+    twist_paper}`` (as many as the yacht's largest plan has sails, or the crew already has); an empty
+    slot writes no table."""
+    plans = _plans(yacht)
+    # the index range of any known yacht (the boat's yacht may be changed on the same form);
+    # validate() checks the index against the boat's yacht as racelab.sim.scenario does
+    n_plans = max([len(plans)] + [len(_plans(y)) for y in yachts.values()])
+    listing = ", ".join(f"{k} = {p}" for k, (p, _) in enumerate(plans))
+    out = [Field(1, f"boats[{i}].crew.dual_plan", f"{name}: dual tailer: sail plan" + (f" ({listing})" if listing else ""),
+                 "int", 0, max(n_plans - 1, 0), optional=True)]
+    have = crew.get("sails") if isinstance(crew.get("sails"), list) else []
+    n_slots = min(max(max((len(s) for _, s in plans), default=2), len(have)), DUAL_MAX_SAILS)
+    hint = "; ".join(f"{p}: {', '.join(s)}" for p, s in plans)
+    lo, hi = DUAL_AREA_M2
+    for j in range(n_slots):
+        base, lab = f"boats[{i}].crew.sails[{j}]", f"{name}: dual sail {j + 1}"
+        old = have[j] if j < len(have) and isinstance(have[j], dict) else {}
+        out.append(Field(1, f"{base}.name", f"{lab}: name" + (f" ({hint})" if hint else ""), "str", optional=True))
+        out.append(Field(1, f"{base}.area_m2", f"{lab}: area (default: the yacht's sail)", "float", lo, hi, "m2",
+                         lo_open=True, optional=True))
+        for key, label, tlo, thi in DUAL_TRIMS:
+            if not isinstance(old.get(key), dict):          # a response surface stays as the file has it
+                out.append(Field(1, f"{base}.{key}", f"{lab}: {label} (default 1)", "float", tlo, thi, optional=True))
+    return out
+
+
 def scenario_fields(scenario: dict, yachts: dict) -> list[Field]:
     """Every editable field of a scenario and its yachts (``yachts``: name -> parsed yacht TOML)."""
     fields = list(_SCENARIO)
@@ -165,6 +223,7 @@ def scenario_fields(scenario: dict, yachts: dict) -> list[Field]:
         fields.append(Field(1, f"boats[{i}].yacht", f"{name}: yacht", "choice", choices=tuple(yachts)))
         for key, label, kind, lo, hi, unit, ch in _CREW:
             fields.append(Field(1, f"boats[{i}].crew.{key}", f"{name}: {label}", kind, lo, hi, unit, ch, optional=True))
+        fields += _dual_fields(i, name, b.get("crew") or {}, yachts.get(b.get("yacht", "iacc")), yachts)
         for key, label, kind, lo, hi, unit, ch in _INIT:
             fields.append(Field(4, f"boats[{i}].{key}", f"{name}: {label}", kind, lo, hi, unit, ch,
                                 hi_open=key == "initial.heading_deg", optional=key != "tack"))
@@ -228,8 +287,64 @@ def apply_values(scenario: dict, yachts: dict, fields: list[Field], values: dict
             set_path(ya, f.path[len("yachts."):], v)
         else:
             set_path(sc, f.path, v)
+    for b in sc.get("boats", []):     # empty dual sail slots write no [[boats.crew.sails]] table
+        crew = b.get("crew")
+        if isinstance(crew, dict) and isinstance(crew.get("sails"), list):
+            crew["sails"] = [s for s in crew["sails"] if s != {}]
+            if not crew["sails"]:
+                del crew["sails"]
     errors += validate(sc, ya)
     return sc, ya, errors
+
+
+def _validate_crew(i: int, b: dict, yachts: dict) -> list[str]:
+    """The tailer's cross-field rules of racelab.sim.scenario (``dual``: sails and dual_plan, per-sail
+    trims instead of the crew-level ones; any other tailer: neither)."""
+    crew = b.get("crew") or {}
+    p = f"boats[{i}].crew."
+    tailer = crew.get("tailer", "vpp")
+    if tailer != "dual":
+        return [f'{p}{k}: is only used with tailer = "dual" (the crew\'s tailer is {tailer!r})'
+                for k in ("sails", "dual_plan") if k in crew]
+    err = [f'{p}{k}: is not used with tailer = "dual": give {k} per sail ({p}sails[j].{k})'
+           for k in ("reef", "flat", "twist_paper") if k in crew]
+    yacht = yachts.get(b.get("yacht", "iacc"))       # None: a yacht file, checked when the race loads it
+    plans = _plans(yacht)
+    plan = crew.get("dual_plan", 0)
+    if plans and isinstance(plan, int) and not 0 <= plan < len(plans):
+        listing = ", ".join(f"{k} = {n}" for k, (n, _) in enumerate(plans))
+        err.append(f"{p}dual_plan: expected a sail plan index [0, {len(plans) - 1}] ({listing}), got {plan!r}")
+        plan = None
+    sails = crew.get("sails") or []
+    plan_sails = plans[plan][1] if isinstance(plan, int) and 0 <= plan < len(plans) else []
+    if not sails:
+        return err + [f'{p}sails: is required with tailer = "dual": give at least one sail\'s name '
+                      f"({p}sails[0].name" + (f"; plan {plan}: {', '.join(plan_sails)}" if plan_sails else "") + ")"]
+    if len(sails) > DUAL_MAX_SAILS:
+        err.append(f"{p}sails: {len(sails)} sails: a dual tailer trims at most {DUAL_MAX_SAILS}")
+    rig = {s.get("name") for s in get_path(yacht, "rig.sails", []) or []} if yacht is not None else None
+    seen = set()
+    for j, s in enumerate(sails):
+        if not isinstance(s, dict):
+            err.append(f"{p}sails[{j}]: expected a [[boats.crew.sails]] table (name, area_m2, reef, flat, twist_paper)")
+            continue
+        name = s.get("name")
+        if not name:
+            err.append(f"{p}sails[{j}].name: is required for a sail with trims (a sail of the yacht or any name "
+                       "with area_m2)")
+            continue
+        if name in seen:
+            err.append(f"{p}sails[{j}].name: sail {name!r} is given twice: each sail once")
+        seen.add(name)
+        if rig is None:
+            continue
+        if name in rig and plan_sails and name not in plan_sails:
+            err.append(f"{p}sails[{j}].name: the yacht's sail {name!r} is not in sail plan {plan} "
+                       f"({plans[plan][0]}: {', '.join(plan_sails)}): set dual_plan")
+        if name not in rig and "area_m2" not in s:
+            err.append(f"{p}sails[{j}].area_m2: is required: the yacht has no sail named {name!r} to take it from "
+                       f"(its sails: {', '.join(sorted(rig)) or 'none'})")
+    return err
 
 
 def validate(scenario: dict, yachts: dict) -> list[str]:
@@ -247,6 +362,7 @@ def validate(scenario: dict, yachts: dict) -> list[str]:
         ini = b.get("initial") or {}
         if ini and ("heading_deg" in ini) != ("speed_kn" in ini):
             err.append(f"boats[{i}].initial: give both heading_deg and speed_kn, or neither")
+        err += _validate_crew(i, b, yachts)
     for y, d in yachts.items():
         h = d.get("hull", {})
         if h.get("bwl") and h.get("lwl") and h["bwl"] > 0.8 * h["lwl"]:
