@@ -1,6 +1,7 @@
 """The Set-up page's model: field ranges, cross checks, TOML writing (round trip through tomllib and
 the real scenario loader)."""
 
+import copy
 import tomllib
 
 import pytest
@@ -201,3 +202,134 @@ def test_set_path_adds_and_skips_array_tables():
     assert d["boats"][0]["crew"]["sails"] == [{}, {"name": "genoa"}]
     S.set_path(d, "boats[0].crew.sails[4].name", None)       # deleting what is not there changes nothing
     assert len(d["boats"][0]["crew"]["sails"]) == 2
+
+
+# ---- every built-in scenario through the form; loader defaults; crew skill -------------------------
+def _shown(sc, ya, fields):
+    """The values the Set-up page puts in its inputs (callbacks.setup_form), as submitted unchanged."""
+    return {f.path: S.field_value(f, sc, ya) for f in fields}
+
+
+@pytest.mark.parametrize("name", sorted(builtin_scenarios()))
+@pytest.mark.parametrize("how", ["unchanged", "defaults blank"])
+def test_every_builtin_scenario_loads_into_the_form_and_saves_back_as_the_same_scenario(name, how, tmp_path):
+    """A built-in scenario submitted unchanged (or with every field that shows the loader's default
+    emptied: the key is then left out) is valid and
+    saves back as the same Scenario (dataclass equality: boats, crews, yachts, wind, course, limits,
+    ``end``). Test cases 1-3 have no ``end`` key: the form used to refuse them ("end: is required")."""
+    import dataclasses
+
+    from racelab.sim.scenario import load_scenario, scenario_from_dict
+
+    sc = read_toml_resource(builtin_scenarios()[name])
+    ya = {k: read_toml_resource(p) for k, p in builtin_yachts().items()}
+    fields = S.scenario_fields(sc, ya)
+    values = _shown(sc, ya, fields)
+    if how == "defaults blank":
+        values.update({f.path: None for f in fields if f.default is not None and values[f.path] == f.default})
+    new_sc, new_ya, err = S.apply_values(sc, ya, fields, values)
+    assert err == [] and S.validate(new_sc, new_ya) == []
+    assert new_ya == ya                                   # no yacht edited: built-in names stay
+    original = load_scenario(name)
+    assert scenario_from_dict(tomllib.loads(S.to_toml(new_sc))) == original
+    saved = load_scenario(S.save_scenario(new_sc, new_ya, ya, tmp_path, name))   # the Save button's file
+    assert saved == original
+    other_end = "abeam" if original.end == "finish" else "finish"
+    assert saved != dataclasses.replace(original, end=other_end)          # the comparison sees `end`
+
+
+def test_a_file_without_end_shows_the_loaders_default():
+    from racelab.sim.scenario import load_scenario
+
+    sc = read_toml_resource(builtin_scenarios()["test_case_1"])
+    assert "end" not in sc and load_scenario("test_case_1").end == "finish"
+    by = {f.path: f for f in S.scenario_fields(sc, {})}
+    assert S.field_value(by["end"], sc, {}) == "finish" and by["end"].hint() == "one of finish, abeam; default finish"
+    assert S.field_value(by["boats[0].crew.skill"], sc, {}) == 0.7
+    assert S.field_value(by["boats[1].crew.reef"], sc, {}) == 0.9      # the file's own value wins
+    assert S.field_value(by["boats[0].crew.reef"], sc, {}) is None     # no shown default: a dual crew may not have it
+
+
+def test_the_setup_page_submitted_unchanged_is_valid_for_every_builtin_scenario(client_app):
+    """Through the app's server, as the browser does it: render the form (setup_form callback), send
+    every input's value back with Check (setup_action)."""
+    for name in builtin_scenarios():
+        r = _post(client_app, "..setup-form.children...setup-name.value...setup-out.value..",
+                  [{"id": "setup-form", "property": "children"}, {"id": "setup-name", "property": "value"},
+                   {"id": "setup-out", "property": "value"}],
+                  [{"id": "setup-scenario", "property": "value", "value": name}])
+        inputs = list(_setup_inputs(r.get_json()["response"]["setup-form"]["children"]))
+        key = next(k for k in client_app.application.dash_app.callback_map if k.startswith("..setup-msg.children"))
+        ids, vals = [i for i, _ in inputs], [v for _, v in inputs]
+        outs = [dict(zip(("id", "property"), o.split(".", 1))) for o in key.strip(".").split("...")]
+        r = _post(client_app, key, outs,
+                  [{"id": "setup-check", "property": "n_clicks", "value": 1},
+                   {"id": "setup-save", "property": "n_clicks", "value": 0},
+                   {"id": "setup-run", "property": "n_clicks", "value": 0}],
+                  [{"id": "setup-scenario", "property": "value", "value": name},
+                   {"id": "setup-name", "property": "value", "value": f"{name}_edited"},
+                   {"id": "setup-dir", "property": "value", "value": ""},
+                   {"id": "setup-out", "property": "value", "value": ""},
+                   [{"id": i, "property": "value", "value": v} for i, v in zip(ids, vals, strict=True)],
+                   [{"id": i, "property": "id", "value": i} for i in ids]],
+                  changed="setup-check.n_clicks")
+        msg = r.get_json()["response"]["setup-msg"]["children"]
+        assert msg.startswith("OK"), (name, msg)
+        shown = {i["path"]: v for i, v in inputs}
+        assert len(shown) > 40 and shown["end"] == ("abeam" if name == "table1" else "finish")
+
+
+def _setup_inputs(tree):
+    """(id, value) of every setup-field control in a rendered component tree (Dash's JSON)."""
+    if isinstance(tree, list):
+        for x in tree:
+            yield from _setup_inputs(x)
+    elif isinstance(tree, dict):
+        props = tree.get("props", {})
+        cid = props.get("id")
+        if isinstance(cid, dict) and cid.get("type") == "setup-field":
+            yield cid, props.get("value")
+        yield from _setup_inputs(props.get("children"))
+
+
+def _post(client, output, outputs, inputs, state=(), changed=None):
+    body = {"output": output, "outputs": outputs, "inputs": list(inputs), "state": list(state),
+            "changedPropIds": [changed or f"{inputs[0]['id']}.{inputs[0]['property']}"]}
+    r = client.post("/_dash-update-component", json=body)
+    assert r.status_code == 200, r.get_data(as_text=True)[:2000]
+    return r
+
+
+@pytest.fixture(scope="module")
+def client_app(tmp_path_factory):
+    from racelab.dashboard.app import create_app
+
+    root = tmp_path_factory.mktemp("rec")
+    app = create_app([str(root)], scenario_dir=str(root / "scenarios"))
+    client = app.server.test_client()
+    client.application.dash_app = app
+    return client
+
+
+@pytest.mark.parametrize("value, ok", [(0, True), (0.35, True), (1, True), (-0.1, False), (1.1, False)])
+def test_crew_skill_has_the_loaders_range(base, tmp_path, value, ok):
+    """``boats[i].crew.skill`` (fleet-tactics skill, docs/fleet.md): [0, 1] as racelab.sim.scenario,
+    default 0.7 as CrewSpec; the form refuses what the loader refuses and names the field."""
+    from racelab.errors import ConfigError
+    from racelab.sim.race import CrewSpec
+    from racelab.sim.scenario import load_scenario
+
+    sc, ya, fields = base
+    f = {f.path: f for f in fields}["boats[2].crew.skill"]
+    assert (f.lo, f.hi, f.lo_open, f.hi_open, f.optional, f.default) == (0.0, 1.0, False, False, True, CrewSpec().skill)
+    new_sc, new_ya, err = S.apply_values(sc, ya, fields, {"boats[2].crew.skill": value})
+    if ok:
+        assert err == []
+        loaded = load_scenario(S.save_scenario(new_sc, new_ya, ya, tmp_path, "skill"))
+        assert loaded.boats[2].crew.skill == value and loaded.boats[0].crew.skill == CrewSpec().skill
+        return
+    assert err == [f"boats[2].crew.skill: {value:g} is outside the allowed range [0, 1]"]
+    bad = copy.deepcopy(sc)
+    S.set_path(bad, "boats[2].crew.skill", value)
+    with pytest.raises(ConfigError, match=r"boats\[2\]\.crew\.skill"):        # the loader refuses it too
+        load_scenario(S.save_scenario(bad, ya, ya, tmp_path, "skill_bad"))

@@ -429,15 +429,16 @@ def register(app, store: RaceStore) -> None:  # noqa: C901 (one function per pag
         for k, title in enumerate(S.STAGES):
             rows = []
             for f in (f for f in fields if f.stage == k):
-                v = S.get_path(ya, f.path[len("yachts."):]) if f.path.startswith("yachts.") else S.get_path(sc, f.path)
+                v = S.field_value(f, sc, ya)          # the file's value, or the loader's default
                 fid = {"type": "setup-field", "path": f.path}
                 if f.kind == "choice":
-                    ctl = dcc.Dropdown(id=fid, options=list(f.choices), value=v, clearable=f.optional, style={"width": "200px"})
+                    ctl = dcc.Dropdown(id=fid, options=list(f.choices), value=v,
+                                       clearable=f.optional and f.default is None, style={"width": "200px"})
                 else:
                     ctl = dcc.Input(id=fid, type="number" if f.kind in ("float", "int") else "text",
                                     value=v, debounce=True, style={"width": "200px"})
                 rows.append(html.Div([html.Label(f.label, style={"width": "330px"}), ctl,
-                                      html.Span(f.range_text(), style={"color": "#777", "marginLeft": "8px"}),
+                                      html.Span(f.hint(), style={"color": "#777", "marginLeft": "8px"}),
                                       html.Code(f.path, style={"color": "#999", "marginLeft": "8px", "fontSize": "11px"})],
                                      style={"display": "flex", "alignItems": "center", "margin": "2px 0"}))
             stages.append(html.Details([html.Summary(html.B(title)), html.Div(rows)], open=k == 0,

@@ -9,6 +9,12 @@ read as TOML files (:mod:`racelab.dashboard.data`), and the ranges below repeat 
 ``docs/scenario.md`` and ``docs/yacht-format.md``. They catch typing slips with a message naming the
 field and its allowed range; ``racelab race`` validates the saved file completely before it runs.
 
+Defaults: a field whose key the scenario loader fills in when a file leaves it out has that value
+as :attr:`Field.default` (``end = "finish"``, ``seed = 0``, ``dt_s = 0.2``, ``t_max_s = 3600``, a boat's
+``tack = "starboard"``, the crew's ``skill = 0.7``): :func:`field_value` shows it for a file without
+the key, and a blank input leaves the key out again, so every built-in scenario loads into the form
+and saves back as the same race. ``control_dt_s`` left blank is ``dt_s``, as in the loader.
+
 Crew: ``tailer`` is one of :data:`TAILER_KINDS`. A ``dual`` tailer (docs/scenario.md, "Dual tailer")
 takes ``dual_plan`` (an index into the yacht's sail plans) and per boat as many sail slots as the
 yacht's largest plan has sails, ``boats[i].crew.sails[j].{name, area_m2, reef, flat, twist_paper}``
@@ -31,7 +37,7 @@ from pathlib import Path
 
 from racelab.errors import ConfigError
 
-__all__ = ["Field", "STAGES", "scenario_fields", "get_path", "set_path", "apply_values", "validate",
+__all__ = ["Field", "STAGES", "scenario_fields", "field_value", "get_path", "set_path", "apply_values", "validate",
            "to_toml", "save_scenario", "RaceProcess"]
 
 STAGES = ("1 Scenario", "2 Crew", "3 Hull, appendages and rudder", "4 Rig and sails", "5 Initialisation")
@@ -50,6 +56,9 @@ class Field:
     lo_open: bool = False
     hi_open: bool = False
     optional: bool = False
+    #: the scenario loader's value when the file leaves the key out (racelab.sim.scenario; None: no
+    #: default). Shown by :func:`field_value`; such a field is optional: blank leaves the key out.
+    default: object = None
 
     def range_text(self) -> str:
         if self.kind == "choice":
@@ -60,15 +69,25 @@ class Field:
         hi = ")" if self.hi_open else "]"
         return f"{lo}{self.lo:g}, {self.hi:g}{hi}" + (f" {self.unit}" if self.unit else "")
 
+    def hint(self) -> str:
+        """The allowed range and, if any, the loader's default (the Set-up page shows it beside the input)."""
+        r = self.range_text()
+        if self.default is None:
+            return r
+        d = f"{self.default:g}" if isinstance(self.default, float) else str(self.default)
+        return f"{r}; default {d}" if r else f"default {d}"
+
 
 _SCENARIO = [
     Field(0, "name", "name", "str"),
     Field(0, "title", "title", "str", optional=True),
-    Field(0, "seed", "seed", "int", 0, 2**63 - 1),
-    Field(0, "dt_s", "physics step dt", "float", 0, 1, "s", lo_open=True),
-    Field(0, "control_dt_s", "crew period (multiple of dt)", "float", 0, 60, "s", lo_open=True),
-    Field(0, "t_max_s", "time limit", "float", 0, 86400, "s", lo_open=True),
-    Field(0, "end", "end condition", "choice", choices=("finish", "abeam")),
+    # the loader's defaults (racelab.sim.scenario.scenario_from_dict): a file may leave these out
+    Field(0, "seed", "seed", "int", 0, 2**63 - 1, optional=True, default=0),
+    Field(0, "dt_s", "physics step dt", "float", 0, 1, "s", lo_open=True, optional=True, default=0.2),
+    Field(0, "control_dt_s", "crew period (multiple of dt; blank: = dt)", "float", 0, 60, "s", lo_open=True,
+          optional=True),
+    Field(0, "t_max_s", "time limit", "float", 0, 86400, "s", lo_open=True, optional=True, default=3600.0),
+    Field(0, "end", "end condition", "choice", choices=("finish", "abeam"), optional=True, default="finish"),
     Field(0, "wind.tws_ms", "true wind speed", "float", 0, 40, "m/s"),
     Field(0, "wind.twd_deg", "true wind direction (from)", "float", 0, 360, "deg", hi_open=True),
     Field(0, "wind.tws_oscillation.amplitude_ms", "TWS oscillation amplitude", "float", 0, 20, "m/s", optional=True),
@@ -92,6 +111,10 @@ DUAL_TRIMS = (("reef", "reef", 0.3, 1.0), ("flat", "flat", 0.1, 1.0),
 DUAL_AREA_M2 = (0.0, 5000.0)
 DUAL_MAX_SAILS = 7
 
+#: the crew's fleet-tactics skill (racelab.sim.scenario: ``skill``, [0, 1], default 0.7; docs/fleet.md):
+#: how early the crew acts at a port/starboard crossing, in the fleet interactions
+CREW_SKILL = (0.0, 1.0, 0.7)
+
 _CREW = [
     ("awa_ref_deg", "AWA setpoint upwind", "float", 10, 60, "deg", ()),
     ("header_threshold_deg", "tack on headers of at least", "float", 0.5, 45, "deg", ()),
@@ -103,7 +126,11 @@ _CREW = [
     ("flat", "fixed tailer: flat (not with dual)", "float", 0.1, 1, "", ()),
     ("twist_paper", "twist, paper's convention (not with dual)", "float", 0, 1, "", ()),
     ("rudder_rate_deg_s", "helm rate limit", "float", 1, 60, "deg/s", ()),
+    ("skill", "fleet-tactics skill (port/starboard crossings)", "float", CREW_SKILL[0], CREW_SKILL[1], "", ()),
 ]
+#: crew fields with the loader's default shown on the form (not reef/flat/twist_paper: a dual crew may
+#: not have them)
+_CREW_DEFAULTS = {"skill": CREW_SKILL[2]}
 
 _YACHT = [
     (2, "hull.lwl", "waterline length", 0.5, 100, "m"),
@@ -222,11 +249,13 @@ def scenario_fields(scenario: dict, yachts: dict) -> list[Field]:
         name = b.get("name", f"boat {i}")
         fields.append(Field(1, f"boats[{i}].yacht", f"{name}: yacht", "choice", choices=tuple(yachts)))
         for key, label, kind, lo, hi, unit, ch in _CREW:
-            fields.append(Field(1, f"boats[{i}].crew.{key}", f"{name}: {label}", kind, lo, hi, unit, ch, optional=True))
+            fields.append(Field(1, f"boats[{i}].crew.{key}", f"{name}: {label}", kind, lo, hi, unit, ch, optional=True,
+                                default=_CREW_DEFAULTS.get(key)))
         fields += _dual_fields(i, name, b.get("crew") or {}, yachts.get(b.get("yacht", "iacc")), yachts)
         for key, label, kind, lo, hi, unit, ch in _INIT:
             fields.append(Field(4, f"boats[{i}].{key}", f"{name}: {label}", kind, lo, hi, unit, ch,
-                                hi_open=key == "initial.heading_deg", optional=key != "tack"))
+                                hi_open=key == "initial.heading_deg", optional=True,
+                                default="starboard" if key == "tack" else None))
     used = sorted({b.get("yacht", "iacc") for b in scenario.get("boats", [])} & set(yachts))
     for y in used:
         for stage, key, label, lo, hi, unit in _YACHT:
@@ -238,6 +267,13 @@ def scenario_fields(scenario: dict, yachts: dict) -> list[Field]:
             fields.append(Field(3, f"yachts.{y}.rig.sails[{j}].z_ce", f"{y}: {sn} centre of effort height (< mast)",
                                 "float", 0.1, 100, "m"))
     return fields
+
+
+def field_value(f: Field, scenario: dict, yachts: dict):
+    """What the form shows for ``f``: the file's value, or the loader's default (:attr:`Field.default`)
+    when the file leaves the key out (None: blank)."""
+    v = get_path(yachts, f.path[len("yachts."):]) if f.path.startswith("yachts.") else get_path(scenario, f.path)
+    return f.default if v is None else v
 
 
 def _convert(f: Field, raw):
@@ -350,7 +386,8 @@ def _validate_crew(i: int, b: dict, yachts: dict) -> list[str]:
 def validate(scenario: dict, yachts: dict) -> list[str]:
     """Cross-field checks (the ones a single range cannot express)."""
     err = []
-    dt, cdt = scenario.get("dt_s", 0.2), scenario.get("control_dt_s", 0.2)
+    dt = scenario.get("dt_s", 0.2)
+    cdt = scenario.get("control_dt_s", dt)            # the loader's defaults
     if isinstance(dt, (int, float)) and isinstance(cdt, (int, float)) and dt > 0:
         n = cdt / dt
         if abs(n - round(n)) > 1e-9 or round(n) < 1:
