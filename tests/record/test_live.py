@@ -177,3 +177,137 @@ def test_without_wind_the_persons_boat_still_gets_its_observation(tmp_path):
     data = _scalars(path)
     assert len(data["race/plots/awa/A"][1]) == len(res.log.t)
     assert "race/plots/awa/B" not in data and "race/plots/tws/C" not in data
+
+
+# ---- the replay's per-boat entities, live: wind arrow, laylines, target speed, AWA setpoint, crew lanes
+def _rows(path):
+    """entity path -> [(sim_time [s], {component: first instance})], temporal rows in logged order
+    (stable-sorted by time), and entity path -> {component: value} of its static rows."""
+    rows, static = defaultdict(list), defaultdict(dict)
+    for chunk in RrdReader(path).store().stream():
+        rb = chunk.to_record_batch()
+        ent = str(chunk.entity_path).lstrip("/")
+        comps = [c for c in rb.schema.names if ":" in c]
+        if "sim_time" not in rb.schema.names:
+            for c in comps:
+                static[ent][c] = rb.column(c).to_pylist()[-1]
+            continue
+        ts = [td.total_seconds() for td in rb.column("sim_time").to_pandas()]
+        cols = {c: rb.column(c).to_pylist() for c in comps}
+        for k, tt in enumerate(ts):
+            rows[ent].append((tt, {c: v[k][0] for c, v in cols.items() if v[k]}))
+    for ent in rows:
+        rows[ent].sort(key=lambda r: r[0])
+    return rows, static
+
+
+def _latest(rows, comp, t):
+    """Latest-at: the component's value in the last row at or before ``t`` that has it (as the viewer)."""
+    out = None
+    for tt, vals in rows:
+        if tt > t + 1e-9:
+            break
+        if comp in vals:
+            out = vals[comp]
+    return out
+
+
+@pytest.fixture(scope="module")
+def live_and_replay(tmp_path_factory):
+    """Test case 1's fleet on a short windward-leeward course (0.08 NM, 1 lap, 120 s): marks rounded
+    (new legs for the laylines), tacks and a direct-to-mark switch (AWA setpoint changes), a boat
+    finished, streamed live with every boat's wind and written as the
+    replay (write_rrd) from the same race."""
+    from racelab.course import from_dict as course_from_dict
+    from racelab.record.rerun_rec import write_rrd
+    from racelab.sim.run import run
+
+    rr.set_strict_mode(True)
+    base = load_scenario("test_case_1")
+    sc = dataclasses.replace(base, t_max=120.0, course=course_from_dict(
+        {"kind": "windward_leeward", "length_nm": 0.08, "laps": 1}, path="course"))
+    live = LiveStream(sc, mode="memory", human="A")
+    res = run(sc, engine="fleet", on_step=lambda t, step, x, c, ev, wind: live.log_step(t, step, x, c, ev, wind=wind))
+    live.close()
+    d = tmp_path_factory.mktemp("live")
+    (d / "live.rrd").write_bytes(live.drain())
+    write_rrd(res, d / "replay.rrd")
+    rr.set_strict_mode(False)
+    return res, _rows(d / "live.rrd"), _rows(d / "replay.rrd")
+
+
+def test_the_race_exercises_legs_setpoints_and_a_finish(live_and_replay):
+    """The comparisons below see leg changes, setpoint changes and a finish."""
+    res, _, _ = live_and_replay
+    ev = res.log.events
+    assert len({int(e[1]) for e in ev if e[2] == "race" and e[3] == "mark"}) >= 2
+    assert sum(1 for e in ev if e[2] == "helmsman" and "awa_ref" in (e[5] or {})) >= 4
+    assert any(e[2] == "race" and e[3] == "finish" for e in ev)          # a boat finished (lanes: 'finish')
+
+
+@pytest.mark.parametrize("part", ["wind", "laylines/starboard", "laylines/port", "yacht/rudder", "yacht/main",
+                                  "yacht/jib"])
+def test_live_transforms_equal_the_replays_at_every_step(live_and_replay, part):
+    """``race/boats/{b}/wind`` (true-wind arrow), ``.../laylines/{side}`` (logged only when they
+    change) and the pivoted parts (the rotation alone after the first row): what the viewer draws at
+    each step (latest-at, per component) is the replay's row. Float32 storage: rtol 1e-6 (5 mm at 5 km)."""
+    res, (live, _), (rep, _) = live_and_replay
+    t = res.log.t
+    for i, b in enumerate(("A", "B", "C")):
+        ent = f"race/boats/{b}/{part}"
+        ok = np.isfinite(res.log.states[:, i]).all(-1)
+        assert len(rep[ent]) == len(t) and 0 < len(live[ent]) <= ok.sum()
+        comps = ("Transform3D:translation", "Transform3D:quaternion") + \
+            (("Transform3D:scale",) if part.startswith(("wind", "laylines")) else ())
+        for k in np.flatnonzero(ok):
+            tt, want = rep[ent][k]
+            assert tt == pytest.approx(t[k], abs=1e-6)
+            for c in comps:
+                np.testing.assert_allclose(_latest(live[ent], c, tt), want[c], rtol=1e-6, atol=1e-6,
+                                           err_msg=f"{ent} {c} t={tt}")
+    if part.startswith("laylines"):        # a rounding moved them to the next target (leg from 'mark' events)
+        targets = {tuple(v["Transform3D:translation"]) for _, v in live["race/boats/C/" + part]
+                   if "Transform3D:translation" in v}
+        assert len(targets) >= 2
+
+
+def test_live_target_speed_equals_the_replays(live_and_replay):
+    res, (live, _), (rep, st_rep) = live_and_replay
+    for i, b in enumerate(("A", "B", "C")):
+        ent = f"race/plots/speed/{b}/target"
+        ok = np.isfinite(res.log.states[:, i]).all(-1)
+        got = np.array([v["Scalars:scalars"] for _, v in live[ent]])
+        want = np.array([v["Scalars:scalars"] for _, v in rep[ent]])[ok]
+        np.testing.assert_allclose([tt for tt, _ in live[ent]], res.log.t[ok], atol=1e-6)
+        np.testing.assert_allclose(got, want, rtol=1e-12, atol=0, err_msg=b)      # the same float64 formula
+        assert st_rep[ent] == live_and_replay[1][1][ent]                           # same SeriesLines style
+
+
+def test_live_awa_setpoint_is_the_replays_step_line(live_and_replay):
+    """The replay's points (the old value just before each change, the new one at it, the last at the
+    race's end) are all live; the live ones in between lie on the same step line."""
+    res, (live, _), (rep, _) = live_and_replay
+    for b in ("A", "B", "C"):
+        ent = f"race/plots/awa/{b}/setpoint"
+        lp = [(tt, v["Scalars:scalars"]) for tt, v in live[ent]]
+        rp = [(tt, v["Scalars:scalars"]) for tt, v in rep[ent]]
+        assert len(rp) > 2 or b == "C"                        # a change at least (C finishes first)
+        for tt, v in rp:
+            assert any(abs(tt - t2) < 1e-9 and v == pytest.approx(v2, abs=1e-12) for t2, v2 in lp), (b, tt, v)
+        for tt, v in lp:
+            assert v == pytest.approx(_latest(rep[ent], "Scalars:scalars", tt), abs=1e-12), (b, tt)
+        assert lp[-1][0] == pytest.approx(res.log.t[-1], abs=1e-6) and lp[-1][1] == pytest.approx(rp[-1][1], abs=1e-12)
+        gaps = np.diff([tt for tt, _ in lp])
+        assert gaps.max() <= 5.0 + 1e-6                      # re-logged every SETPOINT_EVERY_S: it reaches the present
+
+
+def test_live_crew_lanes_equal_the_replays(live_and_replay):
+    """``race/boats/{b}/crew/{who}``: the same StateChange sequence and StateConfiguration."""
+    _, (live, st_live), (rep, st_rep) = live_and_replay
+    lanes = [e for e in rep if "/crew/" in e]
+    assert {e.rsplit("/", 1)[1] for e in lanes} >= {"helmsman", "navigator"}
+    for ent in lanes:
+        seq = lambda rows: [(round(tt, 6), v["StateChange:state"]) for tt, v in rows]  # noqa: E731
+        assert seq(live[ent]) == seq(rep[ent]), ent
+        assert st_live[ent] == st_rep[ent], ent
+    assert set(e for e in live if "/crew/" in e) == set(lanes)
