@@ -167,6 +167,26 @@ def test_live_submissions_replay_bit_for_bit():
     assert not np.array_equal(live.log.states, free.log.states, equal_nan=True)
 
 
+def test_an_input_log_tack_at_the_start_is_made_at_the_first_step_in_both_engines():
+    """An input log asking for a tack at t = 0 gets it at the first control step (the helm takes its
+    first observation before the person's actions are applied; it used to reject the tack, "no
+    observation yet"), in the reference loop and in the fleet engine alike (bit for bit)."""
+    from racelab.sim.run import run
+
+    sc = _short(60.0)
+    actions, _ = parse_input_log(format_input_log([Action(0.0, "tack", 0.0)]))
+    ref = run(sc, engine="reference", navigators={"A": _nav(sc, actions)})
+    flt = run(sc, engine="fleet", navigators={"A": _nav(sc, actions)}, interactions=None)
+    np.testing.assert_array_equal(ref.log.states, flt.log.states)
+    for res in (ref, flt):
+        assert [e[:4] for e in _boat_events(res, who="human")] == [(0.0, 0, "human", "tack")]
+        starts = _boat_events(res, who="helmsman", kind="tack_start")
+        assert len(starts) == 1 and starts[0][0] == 0.0
+        assert not _boat_events(res, kind="request_rejected")
+    twa = np.remainder(np.asarray(ref.log.twd)[:, 0] - ref.log.states[:, 0, S.PSI] + np.pi, 2 * np.pi) - np.pi
+    assert twa[0] > 0 and twa[np.searchsorted(ref.log.t, 15.0)] < 0        # from starboard onto port
+
+
 # ---- shadow on the paper's test case 1, and the race the paper describes --------------------------------
 @pytest.fixture(scope="module")
 def auto():

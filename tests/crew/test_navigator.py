@@ -746,11 +746,77 @@ def test_no_return_without_return_distance_or_for_a_finish_line():
     nav, helm = Navigator(NavigatorParams(return_distance=None)), FakeHelm()
     ev = run(nav, helm, [(t, dict(twa_deg=40.0, x=-30.0, y=2010.0)) for t in (0.0, 1.0)])
     assert not nav_events(ev, "return") and helm.calls == [] and not nav.returning
-    # a finish line has no gate to be passed on the wrong side
+    # a finish line has no gate to be passed on the wrong side ('return'); beyond it outside an end is
+    # the finish return (below), which return_distance None turns off too
     line = Leg(index=0, x0=0.0, y0=0.0, target=Line(name="F", x1=-100.0, y1=2000.0, x2=100.0, y2=2000.0))
-    nav, helm = Navigator(), FakeHelm()
+    nav, helm = Navigator(NavigatorParams(return_distance=None)), FakeHelm()
     ev = run(nav, helm, [(0.0, dict(twa_deg=40.0, x=-300.0, y=2010.0, leg=line))])
-    assert not nav_events(ev, "return") and not nav.returning
+    assert not nav_events(ev, "return") and not nav_events(ev, "finish_return") and not nav.returning
+    # on the course side outside an end, or beyond the line between its ends: no return either
+    for x, y in ((-300.0, 1990.0), (0.0, 2010.0)):
+        nav, helm = Navigator(), FakeHelm()
+        ev = run(nav, helm, [(0.0, dict(twa_deg=40.0, x=x, y=y, leg=line))])
+        assert not nav_events(ev, "return") and not nav_events(ev, "finish_return") and not nav.returning
+
+
+F_LEG = Leg(index=0, x0=0.0, y0=0.0, target=Line(name="F", x1=-100.0, y1=2000.0, x2=100.0, y2=2000.0))
+
+
+@pytest.mark.parametrize("m", [1.0, -1.0])
+def test_finish_line_passed_outside_an_end_is_sailed_back_round_it(m):
+    """The finish line F (200 m, y = 2000, +1 = north) passed 200 m outside its west end (end 1): 10 m
+    beyond the line on starboard, the boat latches the return, tacks for the return point
+    R = (-150, 1950) abaft the beam across the wind (rule 7), runs for it in direct mode, and 26 m behind
+    the line the return is over. Dead downwind on the wrong side of the wind for the line (starboard,
+    the line needing port) it keeps heading for the line (a heading-mode gybe) instead of dropping back
+    to AWA mode on starboard, until on port. ``m = -1``: the mirror image (east end, end 2)."""
+    nav, helm = Navigator(), FakeHelm(awa_ref=m * 22.0 * DEG)
+    ev0 = nav.step(ctx(0.0, twa_deg=m * 40.0, x=m * -300.0, y=2010.0, leg=F_LEG), helm)
+    assert [e.kind for e in nav_events(ev0)] == ["finish_return", "recovered", "tack"]
+    ret, tack = nav_events(ev0, "finish_return")[0], nav_events(ev0, "tack")[0]
+    end = 1 if m > 0 else 2
+    assert ret.detail == (f"finish return: passed F 200 m outside its end {end} ({m * -100:.0f}, 2000), 10.0 m beyond "
+                          f"the line: back round that end via a point 50 m outside it and 50 m behind the line")
+    v = ret.values
+    assert (v["end"], v["rule"], v["return_distance"]) == (end, RULE_OVERSTOOD, 50.0)
+    assert v["end_offset"] == pytest.approx(200.0) and v["beyond_line"] == pytest.approx(10.0)
+    assert v["dist_to_end"] == pytest.approx(math.hypot(200.0, 10.0))
+    assert (v["return_x"], v["return_y"]) == pytest.approx((m * -150.0, 1950.0))
+    assert nav.returning and nav.state == "tacking"
+    assert tack.values["rule"] == RULE_OVERSTOOD and tack.values["returning"] == 1.0
+    assert tack.detail.startswith("tack: the return point of F lies abaft the beam across the wind")
+    # the tack, then on port: straight for R (rule 6: bearing away to it)
+    helm.tacking = True
+    assert not nav_events(nav.step(ctx(1.0, twa_deg=0.0, x=m * -295.0, y=2008.0, leg=F_LEG), helm))
+    helm.tacking = False
+    ev4 = nav.step(ctx(4.0, twa_deg=m * -40.0, x=m * -280.0, y=2004.0, leg=F_LEG), helm)
+    assert [e.kind for e in nav_events(ev4)] == ["direct"] and nav.state == "direct"
+    assert helm.requests("set_heading")[-1][1] == pytest.approx(bearing_to(m * -280.0, 2004.0, m * -150.0, 1950.0),
+                                                                abs=1e-12)
+    # 26 m behind the line (>= 25 m): over; dead downwind on starboard (m = 1) while the line's centre needs
+    # port: still direct, heading for the centre
+    ev5 = nav.step(ctx(5.0, heading_deg=m * 182.0, x=m * -170.0, y=1974.0, leg=F_LEG), helm)
+    assert [e.kind for e in nav_events(ev5)] == ["finish_return_end"]
+    back = nav_events(ev5, "finish_return_end")[0]
+    assert back.detail == f"finish return over: 26.0 m behind F, round its end {end}: to the line from the course side"
+    assert back.values["beyond_line"] == pytest.approx(-26.0) and back.values["end"] == end
+    assert not nav.returning and nav.state == "direct"
+    assert helm.requests("set_heading")[-1][1] == pytest.approx(bearing_to(m * -170.0, 1974.0, 0.0, 2000.0), abs=1e-12)
+    assert not helm.requests("set_awa_ref")
+    # on port (the line's tack): the usual direct mode, which holds while the centre is above close-hauled
+    ev6 = nav.step(ctx(6.0, heading_deg=m * 100.0, x=m * -160.0, y=1975.0, leg=F_LEG), helm)
+    assert not nav_events(ev6, "direct_off") and nav.state == "direct" and not nav._rounding_end
+    assert tack_calls(helm) == 1
+
+
+def test_finish_return_without_the_end_rounding_hold_drops_to_awa_mode():
+    """The hold is only for a finish return just over: a boat in direct mode for the finish line's centre
+    from the wrong side of the wind otherwise leaves direct mode (rule 6's exit), as before."""
+    nav, helm = Navigator(), FakeHelm()
+    nav.step(ctx(0.0, twa_deg=-40.0, x=-280.0, y=1970.0, leg=F_LEG), helm)        # port, the centre fetched
+    assert nav.state == "direct"
+    ev = nav.step(ctx(1.0, heading_deg=182.0, x=-270.0, y=1968.0, leg=F_LEG), helm)
+    assert [e.kind for e in nav_events(ev)] == ["direct_off"] and nav.state == "beat"
 
 
 def test_new_leg_clears_the_return_latch():

@@ -225,9 +225,9 @@ def _rule7_kinds(result):
 
 @pytest.mark.parametrize("start, kinds", [
     # on starboard 24 m beyond M2's gate line, 60 m to its wrong (west) side: the return latch, the
-    # rule-7 tack for the return point abaft the beam across the wind (the first step's request is
-    # rejected: the helm has no observation yet; retried 20 s later), the run to it, then the beat
-    # back up through the gate
+    # rule-7 tack for the return point abaft the beam across the wind (made at the first step: the
+    # helm takes its first observation before the navigator asks), the run to it, then the beat back
+    # up through the gate
     (dict(x=-60.0, y=950.0, initial=(math.radians(-40.0), 4.0, 0.0, 0.0)),
      {"return", "tack:7", "direct:6", "return_end"}),
     # on starboard 19 m beyond the port layline of M2, slow (1 m/s: rule 4 recovering): the overstood
@@ -244,6 +244,111 @@ def test_rule_7_from_a_constructed_start_matches_the_reference(start, kinds):
     assert ref.boats[0]["status"] == "finished"
     _assert_same_race(ref, flt)
     assert kinds <= _rule7_kinds(ref), kinds - _rule7_kinds(ref)
+
+
+def test_a_tack_asked_for_at_the_first_step_is_made_then_in_both_engines():
+    """The constructed start above where the navigator wants to tack at once (the return point abaft the
+    beam across the wind): the tack is made at t = 0. (It used to be rejected, "no observation yet": the
+    crew steps the navigator before the helm, whose requests act on the observation of its last step,
+    and at the first step it had none; the navigator then waited ``min_tack_interval``.) The start is no
+    recent tack: the rule-7 tack, gated by the interval, is not suppressed."""
+    sc = load_scenario("table1")
+    start = dict(x=-60.0, y=950.0, initial=(math.radians(-40.0), 4.0, 0.0, 0.0))
+    sc = dataclasses.replace(sc, boats=(dataclasses.replace(sc.boats[0], **start),), t_max=120.0, name="tack-at-0",
+                             end="finish")
+    ref, flt = run_race(sc), run_fleet(sc, interactions=None)
+    _assert_same_race(ref, flt)
+    for r in (ref, flt):
+        first = [e for e in r.events if e[0] == 0.0 and e[3] in ("tack", "tack_start", "request_rejected",
+                                                                 "suppressed")]
+        assert [(e[2], e[3]) for e in first] == [("navigator", "tack"), ("helmsman", "tack_start")]
+        assert first[0][5]["rule"] == 7.0
+        assert not [e for e in r.events if e[3] == "request_rejected"]
+    assert ref.boats[0]["tack_metrics"][0]["t_start"] == 0.0
+
+
+def _finish_scenario(x, y, heading_deg, *, course=None, t_max=400.0):
+    """Test case 1 (3.2 NM upwind, a 400 m finish line from (-200, 5926.4) to (200, 5926.4)), or
+    ``course``, with its boat A alone, starting at (x, y) on ``heading_deg`` at 4 m/s."""
+    sc = load_scenario("test_case_1")
+    b = dataclasses.replace(sc.boats[0], x=x, y=y, initial=(math.radians(heading_deg), 4.0, 0.0, 0.0))
+    return dataclasses.replace(sc, boats=(b,), t_max=t_max, name="finish-return",
+                               **({} if course is None else {"course": course}))
+
+
+def _down_finish():
+    """A run from a start point 1 km north to a 400 m finish line on the x axis (wind from the north):
+    the finish line's course side is to windward (its end 1 is the east end, +1 = southward)."""
+    from racelab.course import Course, Line, Mark
+    return Course(name="down", start=Mark(name="S", x=0.0, y=1000.0), marks=(),
+                  finish=Line(name="F", x1=-200.0, y1=0.0, x2=200.0, y2=0.0))
+
+
+@pytest.mark.parametrize("start, end, n_returns", [
+    # 23.6 m beyond the line, 60 m outside its east end (2), on starboard: runs back round that end,
+    # then reaches and beats to the line
+    (dict(x=260.0, y=5950.0, heading_deg=-40.0), 2, 1),
+    # 4.4 m short of the line 30 m outside its east end, on starboard: crosses the extension before it
+    # can bear away for the line (rule 6 sends it straight at the centre at t = 0)
+    (dict(x=230.0, y=5922.0, heading_deg=-40.0), 2, 1),
+    # 11 m short, 15 m outside the east end, on port: the layline tack at t = 0 carries it across the
+    # extension; back round the end, beating the return point's way
+    (dict(x=215.0, y=5915.0, heading_deg=40.0), 2, 1),
+    # a downwind finish: 20 m past the line (south of it) 60 m outside its east end (1): beats back up
+    # round that end, then runs to the line
+    (dict(x=260.0, y=-20.0, heading_deg=140.0, course=_down_finish()), 1, 1),
+])
+def test_a_finish_line_passed_outside_an_end_is_sailed_back_round_it(start, end, n_returns):
+    """Crossing the finish line's extension outside an end does not finish (``course.crossed``): the
+    navigator sails back round that end ('finish_return', its end and return point), is back on the
+    course side ('finish_return_end') and finishes across the line from there, in both engines alike."""
+    sc = _finish_scenario(**start)
+    ref, flt = run_race(sc), run_fleet(sc, interactions=None)
+    assert ref.boats[0]["status"] == "finished"
+    _assert_same_race(ref, flt)
+    ret = [e for e in ref.events if e[3] == "finish_return"]
+    back = [e for e in ref.events if e[3] == "finish_return_end"]
+    assert len(ret) == n_returns and len(back) == n_returns
+    assert ret[0][5]["end"] == end and back[0][5]["end"] == end and ret[0][5]["rule"] == 7.0
+    assert ret[0][5]["beyond_line"] >= 0.0 and ret[0][5]["end_offset"] > 0.0
+    assert back[0][5]["beyond_line"] <= -0.5 * ret[0][5]["return_distance"]
+    assert ret[0][0] < back[0][0] < ref.log.finished[0]
+    line = sc.course.finish
+    # the return point: return_distance out beyond that end and as far behind the line
+    qx, qy = (line.x2, line.y2) if end == 2 else (line.x1, line.y1)
+    c = ret[0][5]["return_distance"]
+    nx, ny = line.normal
+    ex, ey = (line.x2 - line.x1) / line.length, (line.y2 - line.y1) / line.length
+    o = 1.0 if end == 2 else -1.0
+    want = (qx + c * (o * ex - nx), qy + c * (o * ey - ny))
+    assert (ret[0][5]["return_x"], ret[0][5]["return_y"]) == pytest.approx(want)
+    # it finished across the line, from the course side (the last step's move goes along the normal)
+    xy = ref.log.states[-2:, 0, :2]
+    from racelab.course import crossed
+    hit = crossed(line, *xy[0], *xy[1])
+    assert hit.hit and hit.direction == 1
+
+
+def test_a_finish_line_passed_outside_an_end_is_not_recovered_without_return_distance(monkeypatch):
+    """``return_distance = None`` (rule 7b off) also turns the finish return off, in both engines: the
+    boat of the first case above goes straight for the line's centre from the far side and crosses it
+    backwards, which the finish test (``course.crossed``, either direction) counts."""
+    import racelab.sim.fleet as fleet_mod
+    from racelab.crew.navigator import Navigator, NavigatorParams
+
+    sc = _finish_scenario(260.0, 5950.0, -40.0, t_max=200.0)
+
+    def off(h):
+        return NavigatorParams(header_threshold=h, return_distance=None)
+
+    monkeypatch.setattr(fleet_mod, "_nav_params", off)
+    ref = run_race(sc, navigators={b.name: Navigator(off(b.crew.header_threshold)) for b in sc.boats})
+    flt = run_fleet(sc, interactions=None)
+    _assert_same_race(ref, flt)
+    assert not [e for e in ref.events if e[3] in ("finish_return", "finish_return_end")]
+    from racelab.course import crossed
+    xy = ref.log.states[-2:, 0, :2]
+    assert ref.boats[0]["status"] == "finished" and crossed(sc.course.finish, *xy[0], *xy[1]).direction == -1
 
 
 def test_rule_7_off_is_the_old_navigator_in_both_engines(monkeypatch):

@@ -549,6 +549,16 @@ EVENT_TABLE: dict[int, tuple] = {
     K.EV_RETURN_END: ("navigator", "return_end", ("dist_to_mark", "beyond_gate", "rule"),
                       lambda v, c, i: (f"return over: {-v[1]:.1f} m behind the gate line of {_leg_target(c, i)}, "
                                        f"rounding it again")),
+    # rule 7b at the finish (navigator._finish_return_latch): the line passed outside an end
+    K.EV_FINISH_RETURN: ("navigator", "finish_return", ("dist_to_end", "beyond_line", "end_offset", "end", "return_x",
+                                                        "return_y", "return_distance", "rule", "", ""),
+                         lambda v, c, i: (f"finish return: passed {_leg_target(c, i)} {v[2]:.0f} m outside its end "
+                                          f"{int(v[3])} ({v[8]:.0f}, {v[9]:.0f}), {v[1]:.1f} m beyond the line: back "
+                                          f"round that end via a point {v[6]:.0f} m outside it and {v[6]:.0f} m "
+                                          f"behind the line")),
+    K.EV_FINISH_RETURN_END: ("navigator", "finish_return_end", ("dist_to_end", "beyond_line", "end", "rule"),
+                             lambda v, c, i: (f"finish return over: {-v[1]:.1f} m behind {_leg_target(c, i)}, round "
+                                              f"its end {int(v[2])}: to the line from the course side")),
     K.EV_TACK_OVERSTOOD: ("navigator", "tack", ("tack", "twd", "vmg", "vmg_target", "dist_to_mark",
                                                 "distance_to_layline", "layline_margin", "layline", "overstand_margin",
                                                 "vmg_fraction"),

@@ -80,7 +80,7 @@ NFS = len(_names_fs)
 _names_is = """MODE HAS_PREV HAS_LAST M_KIND PLAN HP_PHASE HP_HAS_PREV
 N_STATE N_SIDE N_RECOVERING N_TACKS N_COLLECT N_C_N N_HAS_FILT N_ACTIVE N_NOW N_FIRST N_EXPECTED
 LEG PENDING D_PARTNER IA_ACTIVE IA_NOW
-N_RETURN N_GYBE_SIDE N_GYBES""".split()
+N_RETURN N_GYBE_SIDE N_GYBES N_RETURN_END N_ROUNDING_END""".split()
 for _k, _n in enumerate(_names_is):
     globals()["IS_" + _n] = _k
 NIS = len(_names_is)
@@ -97,6 +97,7 @@ T_DUAL = 3             # tailer.DualTailer (paper section 6.2c)
 R_BOUND, R_HEADER, R_LAYLINE, R_RECOVERY, R_APPROACH, R_DIRECT = 1, 2, 3, 4, 5, 6
 R_OVERSTOOD = 7       # navigator.RULE_OVERSTOOD (racelab's rule 7: overstood / passed-mark recovery)
 _RULE7_MAX_TWA = 85.0 * (math.pi / 180.0)   # navigator.RULE7_MAX_TWA
+_FINISH_RETURN_MARGIN = 0.1                 # navigator.FINISH_RETURN_MARGIN [boat lengths]
 R_DOWNWIND = 8        # navigator.RULE_DOWNWIND (the run entry)
 # leg table columns
 _names_leg = "X0 Y0 X1 Y1 BEARING LENGTH BOUND IS_LINE LX1 LY1 LX2 LY2 SIG FAVOURED INDEX LAST_ABEAM".split()
@@ -152,6 +153,8 @@ EV_RETURN_END = 91
 EV_TACK_OVERSTOOD = 92
 EV_TACK_ABAFT = 93
 EV_SUPP_ABAFT = 94    # + gate (retry 0, interval 1)
+EV_FINISH_RETURN = 96      # rule 7b at the finish: the line passed outside an end (navigator._finish_return_latch)
+EV_FINISH_RETURN_END = 97
 # the helm's gybe (Helmsman.gybe): the tack's machinery with kind 'gybe'
 EV_GYBE_START = 100
 EV_REJ_GYBE_MODE = 101
@@ -444,6 +447,23 @@ def helm_set_heading(fs, is_, i, psi_ref, t, E):
 
 
 @_kernel()
+def helm_observe(fs, is_, i, t, heading, u, v, tws, twd, twa, awa):
+    """Helmsman.observe: without an observation yet, take this one as the last (the first control
+    step's requests then act on it); afterwards nothing. (``FS_AWA_REF`` is always set here.)"""
+    if is_[i, IS_HAS_LAST] == 1:
+        return
+    is_[i, IS_HAS_LAST] = 1
+    fs[i, FS_L_T] = t
+    fs[i, FS_L_TWA] = twa
+    fs[i, FS_L_TWS] = tws
+    fs[i, FS_L_U] = u
+    fs[i, FS_L_V] = v
+    fs[i, FS_L_HEAD] = heading
+    fs[i, FS_L_TWD] = twd
+    fs[i, FS_L_AWA] = awa
+
+
+@_kernel()
 def helm_step(fp, ip, fs, is_, prof_s, prof_f, prof_n, i, t, heading, u, v, yaw_rate, tws, twd, twa, awa,
               rudder_obs, dt, E):
     """Helmsman.step -> the new rudder actuator position [rad]."""
@@ -699,11 +719,32 @@ def nav_new_leg(fs, is_, i):
     fs[i, FS_N_TWA_CLOSE] = _NAN
     fs[i, FS_N_HEAD_SENT] = _NAN
     is_[i, IS_N_RETURN] = 0
+    is_[i, IS_N_RETURN_END] = 0
+    is_[i, IS_N_ROUNDING_END] = 0
 
 
 @_kernel()
-def nav_return_point(fp, lg, i):
-    """navigator._return_point: return_distance behind the mark's gate line and to its rounding side."""
+def nav_finish_return_point(fp, lg, i, end):
+    """navigator._finish_return_point: return_distance out beyond the finish line's end ``end`` (1, 2)
+    and as far behind the line (the course side)."""
+    c = fp[i, FP_RETURN_DIST]
+    ex, ey = lg[L_LX2] - lg[L_LX1], lg[L_LY2] - lg[L_LY1]
+    n = math.hypot(ex, ey)
+    ex, ey = ex / n, ey / n
+    nx, ny = -ey, ex
+    if end == 2:
+        qx, qy, o = lg[L_LX2], lg[L_LY2], 1.0
+    else:
+        qx, qy, o = lg[L_LX1], lg[L_LY1], -1.0
+    return qx + c * (o * ex - nx), qy + c * (o * ey - ny)
+
+
+@_kernel()
+def nav_return_point(fp, is_, lg, i):
+    """navigator._return_point: return_distance behind the mark's gate line and to its rounding side (a
+    finish line: :func:`nav_finish_return_point` of the end the boat returns round)."""
+    if lg[L_IS_LINE] != 0.0:
+        return nav_finish_return_point(fp, lg, i, is_[i, IS_N_RETURN_END])
     c = fp[i, FP_RETURN_DIST]
     b = lg[L_BEARING]
     cb, sb = math.cos(b), math.sin(b)
@@ -712,12 +753,54 @@ def nav_return_point(fp, lg, i):
 
 
 @_kernel()
+def nav_finish_return_latch(fp, is_, lg, i, t, x, y, E):
+    """navigator._finish_return_latch: set when the boat is on the far side of its finish line beyond an
+    end, clear once it is half return_distance back behind the line (the course side)."""
+    ev_n, ev_b, ev_c, ev_t, ev_v = E
+    c = fp[i, FP_RETURN_DIST]
+    ex, ey = lg[L_LX2] - lg[L_LX1], lg[L_LY2] - lg[L_LY1]
+    L = math.hypot(ex, ey)
+    dx, dy = x - lg[L_LX1], y - lg[L_LY1]
+    s = (-ey * dx + ex * dy) / L
+    u = (ex * dx + ey * dy) / L
+    if is_[i, IS_N_RETURN] == 0:
+        if s < _FINISH_RETURN_MARGIN * fp[i, FP_BOAT_LENGTH] or (u >= 0.0 and u <= L):
+            return
+        end = 2 if u > L else 1
+        out = u - L if end == 2 else -u
+        is_[i, IS_N_RETURN] = 1
+        is_[i, IS_N_RETURN_END] = end
+        rx, ry = nav_finish_return_point(fp, lg, i, end)
+        if end == 2:
+            qx, qy = lg[L_LX2], lg[L_LY2]
+        else:
+            qx, qy = lg[L_LX1], lg[L_LY1]
+        emit(ev_n, ev_b, ev_c, ev_t, ev_v, i, EV_FINISH_RETURN, t,
+             (math.hypot(qx - x, qy - y), s, out, float(end), rx, ry, c, float(R_OVERSTOOD), qx, qy))
+    elif s <= -0.5 * c:
+        end = is_[i, IS_N_RETURN_END]
+        is_[i, IS_N_RETURN] = 0
+        is_[i, IS_N_RETURN_END] = 0
+        # in direct mode: keep heading for the line until on the tack that leads there (navigator)
+        is_[i, IS_N_ROUNDING_END] = 1 if is_[i, IS_N_STATE] == N_DIRECT else 0
+        if end == 2:
+            qx, qy = lg[L_LX2], lg[L_LY2]
+        else:
+            qx, qy = lg[L_LX1], lg[L_LY1]
+        emit(ev_n, ev_b, ev_c, ev_t, ev_v, i, EV_FINISH_RETURN_END, t,
+             (math.hypot(qx - x, qy - y), s, float(end), float(R_OVERSTOOD)))
+
+
+@_kernel()
 def nav_return_latch(fp, is_, lg, i, t, x, y, E):
     """navigator._return_latch: set when the boat is on or beyond its mark's gate line, clear once it is
     half return_distance back behind it."""
     ev_n, ev_b, ev_c, ev_t, ev_v = E
     c = fp[i, FP_RETURN_DIST]
-    if c != c or lg[L_IS_LINE] != 0.0:
+    if c != c:
+        return
+    if lg[L_IS_LINE] != 0.0:
+        nav_finish_return_latch(fp, is_, lg, i, t, x, y, E)
         return
     b = lg[L_BEARING]
     cb, sb = math.cos(b), math.sin(b)
@@ -729,7 +812,7 @@ def nav_return_latch(fp, is_, lg, i, t, x, y, E):
         sig = lg[L_SIG]
         g = dx * (sig * cb) + dy * (-sig * sb)
         is_[i, IS_N_RETURN] = 1
-        rx, ry = nav_return_point(fp, lg, i)
+        rx, ry = nav_return_point(fp, is_, lg, i)
         emit(ev_n, ev_b, ev_c, ev_t, ev_v, i, EV_RETURN, t,
              (math.hypot(lg[L_X1] - x, lg[L_Y1] - y), f, g, rx, ry, c, float(R_OVERSTOOD), sig))
     elif f <= -0.5 * c:
@@ -979,8 +1062,8 @@ def nav_step(fp, ip, fs, is_, legs, tws_grid, beat_tab, vmg_tab, i, t, x, y, hea
     s = 1 if twa >= 0.0 else -1
     tx, ty = lg[L_X1], lg[L_Y1]
     if returning:
-        tx, ty = nav_return_point(fp, lg, i)
-    if ip[i, IP_IA_ON] == 1 and lg[L_IS_LINE] == 1.0:
+        tx, ty = nav_return_point(fp, is_, lg, i)
+    if ip[i, IP_IA_ON] == 1 and lg[L_IS_LINE] == 1.0 and not returning:
         # fleet: a finish line is sailed to its nearest point (10 % of its length in from the ends), so
         # that a fleet spreads along the line instead of converging on its centre
         ex, ey = lg[L_LX2] - lg[L_LX1], lg[L_LY2] - lg[L_LY1]
@@ -1049,6 +1132,9 @@ def nav_step(fp, ip, fs, is_, legs, tws_grid, beat_tab, vmg_tab, i, t, x, y, hea
                  (vmg, vmg_t, frac, since, 1.0 if (timeout and not speed_ok) else 0.0, float(R_RECOVERY), why,
                   fp[i, FP_RECOVERY_FRACTION]))
 
+    if is_[i, IS_N_STATE] != N_DIRECT:
+        is_[i, IS_N_ROUNDING_END] = 0
+
     # fleet: a duck in progress, then right of way (racelab.sim.interact) -----------------------------
     st = is_[i, IS_N_STATE]
     if st == N_DUCK:
@@ -1068,7 +1154,10 @@ def nav_step(fp, ip, fs, is_, legs, tws_grid, beat_tab, vmg_tab, i, t, x, y, hea
             nav_to_run(fp, fs, is_, i, t, twd, twa_needed, run_a, dist, bl, E)
             return
         close = fs[i, FS_N_TWA_CLOSE] if fs[i, FS_N_TWA_CLOSE] == fs[i, FS_N_TWA_CLOSE] else beta
-        need = s * twa_needed if upwind and not returning else abs(twa_needed)
+        if is_[i, IS_N_ROUNDING_END] == 1 and math.copysign(1.0, twa_needed) == s:
+            is_[i, IS_N_ROUNDING_END] = 0
+        rounding = is_[i, IS_N_ROUNDING_END] == 1
+        need = s * twa_needed if upwind and not returning and not rounding else abs(twa_needed)
         lost = need < close - fp[i, FP_DIRECT_EXIT_TOL] and dist > fp[i, FP_DIRECT_COMMIT]
         if lost:
             if t < fs[i, FS_N_RETRY]:
@@ -1332,7 +1421,8 @@ def _duck_upkeep(fp, fs, is_, i, t, awa, twa, ia_code, ia_part, ia_v, E):
 def _boat_step(fp, ip, fs, is_, legs, tws_grid, beat_tab, vmg_tab, prof_s, prof_f, prof_n, tab_tws, tab_twa,
                tab_reef, tab_flat, tab_plan, i, t, x, tws, twd, aws, awa, ctl_delta, ctl_reef, ctl_flat, ctl_twist,
                ctl_plan, dt, ia_code, ia_part, ia_v, E, dual):
-    """RaceCrew.step of boat i: the pending new_leg event, navigator, helm, tailer."""
+    """RaceCrew.step of boat i: the pending new_leg event, the helm's first observation, navigator, helm,
+    tailer."""
     ev_n, ev_b, ev_c, ev_t, ev_v = E
     heading = x[i, 2]
     heel = x[i, 3]
@@ -1348,6 +1438,7 @@ def _boat_step(fp, ip, fs, is_, legs, tws_grid, beat_tab, vmg_tab, prof_s, prof_
              (float(is_[i, IS_LEG]), prev[L_X1], prev[L_Y1], float(ip[i, IP_N_LEGS])))
         emit(ev_n, ev_b, ev_c, ev_t, ev_v, i, EV_NEW_LEG, fs[i, FS_P_T],
              (float(is_[i, IS_LEG]), fs[i, FS_P_BEARING], fs[i, FS_P_LENGTH], 0.0))
+    helm_observe(fs, is_, i, t, heading, u, v, tws[i], twd[i], twa, awa[i])   # RaceCrew.step: before the requests
     nav_step(fp, ip, fs, is_, legs, tws_grid, beat_tab, vmg_tab, i, t, x[i, 0], x[i, 1], heading, u, v,
              yaw_rate, tws[i], twd[i], twa, awa[i], ia_code, ia_part, ia_v, E)
     is_[i, IS_N_ACTIVE] = is_[i, IS_N_NOW]

@@ -488,6 +488,21 @@ class Helmsman:
         side = 1.0 if self._last.twa >= 0.0 else -1.0
         return self.set_heading(self.heading_ref - away * side * angle, t)
 
+    def observe(self, obs: Observation) -> None:
+        """Take the race's first observation before the first :meth:`step`.
+
+        Requests act on the last observation :meth:`step` took, and a crew asks before it steps the
+        helm (the navigator, a person's input), so at the first control step the helm has none and
+        rejects a tack ("no observation yet"). A crew calls this before its requests: without an
+        observation yet it takes ``obs`` as the last one (and sets ``awa_ref``, if none was given, as
+        :meth:`step` would); afterwards it does nothing, and requests still act on the previous step's
+        observation. The PID's derivative history (the previous step) is not touched."""
+        if self._last is not None:
+            return
+        if self.awa_ref is None:
+            self.awa_ref = math.copysign(self.params.awa_ref, obs.awa if obs.awa != 0.0 else 1.0)
+        self._last = obs
+
     # ---- the step --------------------------------------------------------------------------------
     def step(self, obs: Observation, dt: float) -> tuple[float, list[Event]]:
         """Advance the helm by one control period.

@@ -49,6 +49,8 @@ recovering latch::
 
     not returning --on or beyond the mark's gate line----------->  returning      'return'
     returning     --return_distance / 2 behind the gate line----->  not returning  'return_end'
+    not returning --beyond the finish line outside an end-------->  returning      'finish_return'
+    returning     --return_distance / 2 behind the finish line--->  not returning  'finish_return_end'
     any           --new_leg(leg, t)----------------------------->  not returning
 
 Status events, each once per episode (emitted when a condition starts, again only after it has
@@ -111,9 +113,28 @@ mark lying abaft the beam across the wind). Rule 7 closes both holes; it is race
   when rule 6 does not go direct (``fetch_bear_away_angle`` None and farther than
   ``direct_distance``): go direct ('direct', ``rule = 7``). While returning the direct-mode exit test
   uses :math:`|\mathrm{TWA}_{needed}|` (the return point may lie dead downwind, where the sign flips).
+* **7b, the finish line passed outside an end.** Crossing the line's extension beyond an end does not
+  finish (:func:`racelab.course.crossed`), and a boat doing so (a duck, a shift, a start beyond it)
+  used to sail on until ``t_max``, or, heading for the line from the far side, cross it backwards
+  (which the race's finish test, of either direction, counts). A real crew comes back round that end
+  and crosses from the course side (RRS: finishing). With :math:`Q_1, Q_2` the ends,
+  :math:`\hat e = (Q_2 - Q_1)/L`, the line's normal :math:`\hat n` (the far side, where a ``+1``
+  crossing goes), :math:`s = \hat n\cdot(P - Q_1)` and :math:`u = \hat e\cdot(P - Q_1)`: a boat
+  with :math:`s \ge` ``FINISH_RETURN_MARGIN`` (0.1) boat lengths and :math:`u < 0` (end 1) or
+  :math:`u > L` (end 2) has passed outside that end (closer to the extension it is sailing along the
+  line, part of its hull still on the course side). The latch is set ('finish_return', with ``end``,
+  ``end_offset`` = how far outside, ``beyond_line`` = s and the return point) and the target becomes
+  :math:`R = Q_k + c\,(o\,\hat e - \hat n)`, ``c = return_distance`` out beyond that end
+  (:math:`o` = +1 at end 2, -1 at end 1) and as far behind the line, so that the way there passes
+  outside the end again; all rules then work on R, as for a mark. The latch clears
+  ('finish_return_end') once :math:`s \le -c/2`, and the boat sails for the line as usual, crossing
+  it from the course side; if it is in direct mode then (running for R) it keeps heading for the line
+  (through a heading-mode gybe if need be) until it is on the tack that leads there, instead of
+  leaving direct mode on whichever side of dead downwind it happens to be. (A course's lines other
+  than the finish are its start line, never a target: ``Course.legs`` lead to marks and the finish.)
 
-``overstand_margin = None`` turns 7a off; ``return_distance = None`` turns 7b off (the navigator of
-racelab <= session 2).
+``overstand_margin = None`` turns 7a off; ``return_distance = None`` turns 7b off, the finish return
+included (the navigator of racelab <= session 2).
 
 Downwind strategy (racelab's, not in [1])
 -----------------------------------------
@@ -229,7 +250,12 @@ Implementation choices (not in [1])
 * A tack the helm rejects (``'request_rejected'``, e.g. mid-manoeuvre or in heading mode) is not
   retried for ``max(min_tack_interval, 1 s)``.
 * :meth:`step` must be called *before* the crew's ``step`` at each control step, so that a request
-  acts in the same step (the helm acts on its last observation, as a human's requests do).
+  acts in the same step (the helm acts on its last observation, as a human's requests do). At the
+  first step the helm has none yet: :class:`racelab.sim.race.RaceCrew` hands it the first
+  observation first (:meth:`racelab.crew.helmsman.Helmsman.observe`), so that a tack asked for at
+  t = 0 is made then, not rejected and retried ``min_tack_interval`` later. The start does not count
+  as a tack: the interval runs from the last tack's end (none: ``-inf``), and rule 4's recovery latch
+  (the race starts recovering) gates the VMG-gated rules as before.
 
 References
 ----------
@@ -244,7 +270,7 @@ import math
 from dataclasses import dataclass
 from typing import Any, NamedTuple
 
-from racelab.course import (Course, Leg, LegType, Mark, distance_to, distance_to_layline,
+from racelab.course import (Course, Leg, LegType, Line, Mark, distance_to, distance_to_layline,
                             lateral_offset, leg_type)
 from racelab.crew.base import Event, Observation, event
 from racelab.errors import ConfigError
@@ -272,6 +298,11 @@ RULE_DOWNWIND = 8
 #: have its tack rejected (a rejected request waits ``max(min_tack_interval, 1 s)``)
 RULE7_MAX_TWA = 85.0 * _DEG
 DEFAULT_AWA_REF = 22.0 * _DEG
+#: rule 7b at the finish: a boat counts as beyond its finish line's extension (outside an end) once its
+#: centre is this many boat lengths on the far side [-]. Closer, it is sailing along the line (a boat
+#: beside the line aims along it, at the point 10 % in from the end, in the fleet engine), with part of
+#: its hull still on the course side (a tenth of a length is about half the beam of a racing yacht)
+FINISH_RETURN_MARGIN = 0.1
 
 _TACK_NAME = {1: "starboard", -1: "port"}
 
@@ -349,8 +380,9 @@ class NavigatorParams:
     #: only, not for the VMG to recover [m]; None = always wait (rule 4)
     overstand_margin: float | None = 10.0
     #: rule 7b: a boat beyond its mark's gate line without having rounded it sails back through a
-    #: point this far behind the gate line and this far to the rounding side of the mark [m];
-    #: None = no return (nor the rule-7 tack and direct entry for a mark abaft the beam)
+    #: point this far behind the gate line and this far to the rounding side of the mark [m]; a boat
+    #: beyond its finish line outside an end, through a point this far out beyond that end and this
+    #: far behind the line; None = no return (nor the rule-7 tack and direct entry for a mark abaft the beam)
     return_distance: float | None = 50.0
     #: downwind strategy (racelab's): on a leg whose target lies deeper than the VMG-run angle, sail
     #: the run angle and gybe on laylines, headers and bounds; False = straight at the target (session 3)
@@ -463,6 +495,9 @@ class Navigator:
         self.header: float = math.nan          #: last header angle, + = header [rad]
         self.recovering: bool = True           #: rule 4 latch
         self.returning: bool = False           #: rule 7b latch: sailing back round a mark not rounded
+        #: (or round the end of a finish line passed outside it)
+        self._return_end: int = 0              # the finish line's end the boat returns round (1, 2; 0 = none)
+        self._rounding_end: bool = False       # finish return over, in direct mode, not yet on the line's tack
         self.t_tack_end: float = -math.inf     #: when the last tack ended [s]
         self._t_recovering: float | None = None  # when the recovering latch was set (timeout origin)
         self.tacks: int = 0                    #: tacks the navigator called
@@ -540,6 +575,8 @@ class Navigator:
         self._twa_close = None
         self._heading_sent = None
         self.returning = False
+        self._return_end = 0
+        self._rounding_end = False
         name = leg.target.name
         frm = "" if old is None else f"{old.target.name} -> "
         detail = (f"new leg {leg.index}: {frm}{name}, bearing {_deg(leg.bearing) % 360:.1f} deg, "
@@ -683,18 +720,81 @@ class Navigator:
     # ---- rule 7b ---------------------------------------------------------------------------------
     def _return_point(self, leg: Leg) -> tuple[float, float]:
         """The point the boat sails back to when returning round ``leg``'s mark (rule 7b):
-        ``return_distance`` behind the gate line and as far to the rounding side [m]."""
+        ``return_distance`` behind the gate line and as far to the rounding side [m]; for a finish line
+        passed outside an end, :meth:`_finish_return_point`."""
+        if isinstance(leg.target, Line):
+            return self._finish_return_point(leg.target, self._return_end)
         c = self.params.return_distance
         b = leg.bearing
         cb, sb = math.cos(b), math.sin(b)
         sig = 1.0 if leg.target.rounding == "port" else -1.0
         return leg.x1 + c * (sig * cb - sb), leg.y1 - c * (sig * sb + cb)
 
+    def _finish_return_point(self, line: Line, end: int) -> tuple[float, float]:
+        """The point a boat that passed the finish line outside end ``end`` (1 or 2) sails back to (rule
+        7b, finish): ``return_distance`` out beyond that end along the line and as far behind the line,
+        on the course side [m]."""
+        c = self.params.return_distance
+        ex, ey = line.x2 - line.x1, line.y2 - line.y1
+        n = math.hypot(ex, ey)
+        ex, ey = ex / n, ey / n                          # along the line, end 1 -> end 2
+        nx, ny = -ey, ex                                 # line.normal: the far side (+1 crossing)
+        qx, qy, o = (line.x2, line.y2, 1.0) if end == 2 else (line.x1, line.y1, -1.0)
+        return qx + c * (o * ex - nx), qy + c * (o * ey - ny)
+
+    def _finish_return_latch(self, ctx: NavContext, t: float, events: list[Event]) -> None:
+        """Set the return latch when the boat is on the far side of its finish line beyond an end (it
+        passed the line's extension there, which does not finish it); clear it once the boat is half
+        ``return_distance`` back behind the line, on the course side."""
+        p, line = self.params, ctx.leg.target
+        ex, ey = line.x2 - line.x1, line.y2 - line.y1
+        L = math.hypot(ex, ey)
+        dx, dy = ctx.x - line.x1, ctx.y - line.y1
+        s = (-ey * dx + ex * dy) / L                     # >= 0: on the far side (line.normal)
+        u = (ex * dx + ey * dy) / L                      # along the line from end 1 [m]
+        c = p.return_distance
+        if not self.returning:
+            if s < FINISH_RETURN_MARGIN * ctx.boat_length or (u >= 0.0 and u <= L):
+                return
+            end = 2 if u > L else 1
+            out = u - L if end == 2 else -u              # how far outside that end [m]
+            self.returning = True
+            self._return_end = end
+            rx, ry = self._finish_return_point(line, end)
+            qx, qy = (line.x2, line.y2) if end == 2 else (line.x1, line.y1)
+            events.append(event(t, self.who, "finish_return",
+                                f"finish return: passed {line.name} {out:.0f} m outside its end {end} "
+                                f"({qx:.0f}, {qy:.0f}), {s:.1f} m beyond the line: back round that end via a point "
+                                f"{c:.0f} m outside it and {c:.0f} m behind the line",
+                                dist_to_end=float(distance_to(ctx.x, ctx.y, qx, qy)), beyond_line=s,
+                                end_offset=out, end=float(end), return_x=rx, return_y=ry, return_distance=c,
+                                rule=RULE_OVERSTOOD))
+        elif s <= -0.5 * c:
+            end = self._return_end
+            self.returning = False
+            self._return_end = 0
+            # in direct mode the boat is running for the return point: it keeps heading for the line
+            # (through a heading-mode gybe if need be) until it is on the tack that leads there, instead
+            # of dropping back to AWA mode on whichever side of dead downwind it happens to be
+            self._rounding_end = self.state == "direct"
+            qx, qy = (line.x2, line.y2) if end == 2 else (line.x1, line.y1)
+            events.append(event(t, self.who, "finish_return_end",
+                                f"finish return over: {-s:.1f} m behind {line.name}, round its end {end}: "
+                                f"to the line from the course side",
+                                dist_to_end=float(distance_to(ctx.x, ctx.y, qx, qy)), beyond_line=s,
+                                end=float(end), rule=RULE_OVERSTOOD))
+
     def _return_latch(self, ctx: NavContext, t: float, events: list[Event]) -> None:
         """Set the return latch when the boat is beyond its mark's gate line (the leg did not advance:
-        it has not rounded the mark); clear it once the boat is half ``return_distance`` back behind."""
+        it has not rounded the mark); clear it once the boat is half ``return_distance`` back behind.
+        A finish line: :meth:`_finish_return_latch`."""
         p, leg = self.params, ctx.leg
-        if p.return_distance is None or not isinstance(leg.target, Mark):
+        if p.return_distance is None:
+            return
+        if isinstance(leg.target, Line):
+            self._finish_return_latch(ctx, t, events)
+            return
+        if not isinstance(leg.target, Mark):
             return
         b = leg.bearing
         cb, sb = math.cos(b), math.sin(b)
@@ -813,6 +913,8 @@ class Navigator:
         self._recovery(t, g, events)
 
         # 1. direct-mode upkeep (or the run strategy, downwind) ----------------------------------
+        if self.state != "direct":
+            self._rounding_end = False
         if self.state == "run":
             self._run_step(ctx, helm, g, events)
             return
@@ -966,8 +1068,12 @@ class Navigator:
         p, obs = self.params, ctx.obs
         t = obs.t
         close = self._twa_close if self._twa_close is not None else ctx.beat_angle
-        # (returning, the target may lie dead downwind, where the sign of its TWA flips: use |TWA|)
-        need = g.s * g.twa_needed if g.upwind_leg and not self.returning else abs(g.twa_needed)
+        # (returning, the target may lie dead downwind, where the sign of its TWA flips: use |TWA|; likewise
+        # just round a finish line's end, until on the tack that leads to the line)
+        if self._rounding_end and math.copysign(1.0, g.twa_needed) == g.s:
+            self._rounding_end = False
+        need = (g.s * g.twa_needed if g.upwind_leg and not self.returning and not self._rounding_end
+                else abs(g.twa_needed))
         lost = need < close - p.direct_exit_tolerance and g.dist > p.direct_commit_distance
         if lost:
             if t < self._retry_t:

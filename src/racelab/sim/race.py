@@ -265,6 +265,9 @@ class RaceCrew:
         ctx = NavContext(obs=obs, x=float(state[S.X]), y=float(state[S.Y]), leg=self.leg, course=self.course,
                          beat_angle=beat, target_vmg=vmg, boat_length=self.boat_length,
                          run_angle=float(np.interp(obs.tws, self._tws_grid, self._run)))
+        # the helm takes the first observation before the navigator's requests (else a tack asked for
+        # at the start is rejected: "no observation yet"); later requests act on the previous step's
+        self.helm.observe(obs)
         events = self.pending + self.nav.step(ctx, self.helm)
         self.pending = []
         delta, ev_h = self.helm.step(obs, dt)
