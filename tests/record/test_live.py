@@ -294,8 +294,9 @@ def test_live_awa_setpoint_is_the_replays_step_line(live_and_replay):
         assert len(rp) > 2 or b == "C"                        # a change at least (C finishes first)
         for tt, v in rp:
             assert any(abs(tt - t2) < 1e-9 and v == pytest.approx(v2, abs=1e-12) for t2, v2 in lp), (b, tt, v)
-        for tt, v in lp:
-            assert v == pytest.approx(_latest(rep[ent], "Scalars:scalars", tt), abs=1e-12), (b, tt)
+        for tt, v in lp:     # what the viewer shows at tt: the latest row (a change at t = 0 logs two rows there)
+            assert _latest(live[ent], "Scalars:scalars", tt) == pytest.approx(
+                _latest(rep[ent], "Scalars:scalars", tt), abs=1e-12), (b, tt)
         assert lp[-1][0] == pytest.approx(res.log.t[-1], abs=1e-6) and lp[-1][1] == pytest.approx(rp[-1][1], abs=1e-12)
         gaps = np.diff([tt for tt, _ in lp])
         assert gaps.max() <= 5.0 + 1e-6                      # re-logged every SETPOINT_EVERY_S: it reaches the present
