@@ -93,3 +93,17 @@ def test_unknown_priority_names_the_option():
 
     with pytest.raises(ConfigError, match=r"--priority.*normal, high, realtime"):
         raise_priority("urgent")
+
+
+def test_machine_stalls_reports_the_wakeups_lateness():
+    """The probe's figures exist and are consistent (their values are the machine's: never asserted)."""
+    from racelab.errors import ConfigError
+    from racelab.helm.pacing import machine_stalls
+    s = machine_stalls(0.05, 0.005)
+    assert set(s) == {"machine_probe_s", "machine_wakeups", "machine_late_p99_ms", "machine_late_max_ms",
+                      "machine_late_over_20ms_per_min"}
+    assert 1 <= s["machine_wakeups"] <= 11 and s["machine_late_max_ms"] >= s["machine_late_p99_ms"] >= 0.0
+    for kw in ({"duration": 0.0}, {"duration": float("nan")}, {"period": 2.0}):
+        with pytest.raises(ConfigError) as e:
+            machine_stalls(**{"duration": 0.05, **kw})
+        assert e.value.field == next(iter(kw))

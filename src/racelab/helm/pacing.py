@@ -152,8 +152,34 @@ def format_stats(s: dict) -> str:
             f"{100 * s['late_over_20ms']:.2f} % of steps > 20 ms late")
 
 
+def machine_stalls(duration: float = 20.0, period: float = 0.005) -> dict:
+    """How late the OS wakes a process that does nothing: ``time.sleep(period)`` in a loop for ``duration``
+    seconds, each wake-up's lateness (the time slept beyond ``period``) in ms. The paced loop's late
+    steps can be no rarer than these stalls (measured on the 2-core VM of session 5: with SCHED_FIFO
+    priority and no load, 5 wake-ups in 40 s more than 20 ms late, the worst 34 ms). Returns
+    ``machine_probe_s``, ``machine_wakeups``, ``machine_late_p99_ms``, ``machine_late_max_ms`` and
+    ``machine_late_over_20ms_per_min``."""
+    if not (isinstance(duration, (int, float)) and 0.0 < duration <= 3600.0):
+        raise ConfigError("duration", f"{duration!r} s is outside the allowed range (0, 3600] s")
+    if not (isinstance(period, (int, float)) and 0.0 < period <= 1.0):
+        raise ConfigError("period", f"{period!r} s is outside the allowed range (0, 1] s")
+    late = []
+    prev = time.perf_counter()
+    end = prev + duration
+    while prev < end:
+        time.sleep(period)
+        now = time.perf_counter()
+        late.append(now - prev - period)
+        prev = now
+    g = 1e3 * np.asarray(late)
+    return {"machine_probe_s": float(duration), "machine_wakeups": int(g.size),
+            "machine_late_p99_ms": float(np.percentile(g, 99)), "machine_late_max_ms": float(g.max()),
+            "machine_late_over_20ms_per_min": float(np.count_nonzero(g > 20.0)) * 60.0 / float(duration)}
+
+
 def bench_realtime(scenario="test_case_1", *, boat: str | None = "A", speed: float = 1.0, t_max: float = 60.0,
-                   stream: str | None = "memory", console: bool = False, priority: str = "normal") -> dict:
+                   stream: str | None = "memory", console: bool = False, priority: str = "normal",
+                   probe_s: float = 20.0) -> dict:
     """Run ``t_max`` seconds of ``scenario`` paced at ``speed`` and return the jitter figures.
 
     ``stream``: None, ``'memory'`` (live Rerun logging to an in-memory sink: the logging cost
@@ -163,7 +189,10 @@ def bench_realtime(scenario="test_case_1", *, boat: str | None = "A", speed: flo
     (compiling or loading the kernels is not jitter). ``cpu_s`` is this process's
     CPU time (all threads), ``load_avg_1min`` the machine's load at the end: lateness on a loaded
     machine is the scheduler's, not the race's. ``priority``: :func:`raise_priority` for the run (restored
-    after it); ``priority_granted`` says what the OS allowed.
+    after it); ``priority_granted`` says what the OS allowed. ``probe_s`` seconds before the run, at
+    the same priority, :func:`machine_stalls` measures how late the OS wakes an idle process
+    (``machine_*``; 0 = no probe): compare ``machine_late_over_20ms_per_min`` with the loop's
+    ``late_over_20ms_per_min``, the same count per minute of wall time.
     """
     import dataclasses
 
@@ -202,6 +231,7 @@ def bench_realtime(scenario="test_case_1", *, boat: str | None = "A", speed: flo
         navigators={boat: human_navigator(sc, boat)} if boat else {})
     granted = raise_priority(priority)
     try:
+        stalls = machine_stalls(probe_s) if probe_s else {}
         w, cpu = time.perf_counter(), time.process_time()
         run(sc, navigators=navs, on_step=on_step)
         wall, cpu = time.perf_counter() - w, time.process_time() - cpu
@@ -218,4 +248,8 @@ def bench_realtime(scenario="test_case_1", *, boat: str | None = "A", speed: flo
                 "load_avg_1min": os.getloadavg()[0], "cores": os.cpu_count(), "stream": stream or "none",
                 "console": bool(console), "priority_granted": granted, "hook_mean_ms": 1e3 * float(np.mean(busy)) if busy else math.nan,
                 "hook_max_ms": 1e3 * float(np.max(busy)) if busy else math.nan})
+    late = out.get("late_over_20ms")
+    if late is not None and wall > 0:
+        out["late_over_20ms_per_min"] = float(late) * float(out.get("steps", 0)) * 60.0 / wall
+    out.update(stalls)
     return out
