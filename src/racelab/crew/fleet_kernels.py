@@ -447,11 +447,8 @@ def helm_set_heading(fs, is_, i, psi_ref, t, E):
 
 
 @_kernel()
-def helm_observe(fs, is_, i, t, heading, u, v, tws, twd, twa, awa):
-    """Helmsman.observe: without an observation yet, take this one as the last (the first control
-    step's requests then act on it); afterwards nothing. (``FS_AWA_REF`` is always set here.)"""
-    if is_[i, IS_HAS_LAST] == 1:
-        return
+def _store_last(fs, is_, i, t, heading, u, v, tws, twd, twa, awa):
+    """The helm's last observation (Helmsman._last), which its requests act on."""
     is_[i, IS_HAS_LAST] = 1
     fs[i, FS_L_T] = t
     fs[i, FS_L_TWA] = twa
@@ -461,6 +458,15 @@ def helm_observe(fs, is_, i, t, heading, u, v, tws, twd, twa, awa):
     fs[i, FS_L_HEAD] = heading
     fs[i, FS_L_TWD] = twd
     fs[i, FS_L_AWA] = awa
+
+
+@_kernel()
+def helm_observe(fs, is_, i, t, heading, u, v, tws, twd, twa, awa):
+    """Helmsman.observe: without an observation yet, take this one as the last (the first control
+    step's requests then act on it); afterwards nothing. (``FS_AWA_REF`` is always set here.)"""
+    if is_[i, IS_HAS_LAST] == 1:
+        return
+    _store_last(fs, is_, i, t, heading, u, v, tws, twd, twa, awa)
 
 
 @_kernel()
@@ -535,15 +541,7 @@ def helm_step(fp, ip, fs, is_, prof_s, prof_f, prof_n, i, t, heading, u, v, yaw_
     fs[i, FS_PREV_AWA] = awa
     fs[i, FS_PREV_HEAD] = heading
     is_[i, IS_HAS_PREV] = 1
-    is_[i, IS_HAS_LAST] = 1
-    fs[i, FS_L_T] = t
-    fs[i, FS_L_TWA] = twa
-    fs[i, FS_L_TWS] = tws
-    fs[i, FS_L_U] = u
-    fs[i, FS_L_V] = v
-    fs[i, FS_L_HEAD] = heading
-    fs[i, FS_L_TWD] = twd
-    fs[i, FS_L_AWA] = awa
+    _store_last(fs, is_, i, t, heading, u, v, tws, twd, twa, awa)
     return rud
 
 
