@@ -59,6 +59,7 @@ from racelab.record.rerun_rec import (APP_ID, CAMERAS, FIXED_CAMERAS, KNOT, SHEE
                                       _boat_laylines, _course_statics, _event_text, _lanes, _LEVELS,
                                       _log_boat_cameras, _log_fixed_cameras, _log_yacht_statics, _pose_quat, _quat_z,
                                       _setpoints, _shade, _wrap_deg, blueprint, boat_color)
+from racelab.sim.race import beat_target, target_speed
 
 MODES = ("spawn", "serve", "memory")
 #: the live viewer's viewpoints (the replay's, :data:`racelab.record.rerun_rec.CAMERAS` on the person's
@@ -161,7 +162,6 @@ class LiveStream:
         rec, sc = self.rec, self.scenario
         rec.log("race", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
         tws, twd = float(getattr(sc.wind, "tws", 5.0)), float(getattr(sc.wind, "twd", 0.0))
-        from racelab.sim.race import beat_target
         _course_statics(rec, sc.course, tws_mean=tws, twd_mean=twd, beat_angle=beat_target(sc.boats[0].yacht, tws)[0])
         _log_fixed_cameras(rec, sc.course, self._bbox)
         self._pivots = {}
@@ -239,8 +239,6 @@ class LiveStream:
                      _quat_z(np.pi / 2 - (twd + np.pi)), np.stack([L, 0.6 * L / 10.0 + 1.0, np.ones(n)], 1))
             target = np.full(n, np.nan)
             lay_o, lay_a, lay_len = np.zeros((n, 3)), np.zeros((n, 2)), np.zeros(n)
-            from racelab.sim.race import target_speed
-
             for spec, idx in self._groups:
                 target[idx] = target_speed(spec.yacht, tws[idx], twa[idx]) / KNOT
                 lay_o[idx], lay_a[idx], lay_len[idx] = _boat_laylines(spec, self.scenario.course, np.full(len(idx), t),
