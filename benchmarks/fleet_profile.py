@@ -142,7 +142,7 @@ def main(argv=None) -> int:
     tw_eff[:], td_eff[:] = tws, twd
     aws[:], awa[:] = r.log.aws[k], r.log.awa[k]
     active[:] = True
-    fmax, src, code, part, vals, awa_last, have_awa, duck_state, duck_partner, tacking = ia_state
+    fmax, src, code, part, vals, awa_last, have_awa, duck_state, duck_pref, tacking = ia_state
     fs, is_ = crew[2], crew[3]
     side = np.where(((twd - x[:, 2] + np.pi) % (2 * np.pi) - np.pi) >= 0, 1.0, -1.0)
     theta = x[:, 2] + awa
@@ -158,7 +158,7 @@ def main(argv=None) -> int:
         "apparent": lambda n, p: t_apparent(n, models, m_off, order, x, ctl, tws, twd, aws, awa),
         "wind": lambda n, p: t_wind(n, wp, wg, x.copy(), tws.copy(), twd.copy(), dt),
         "shadow": lambda n, p: t_shadow(n, p, sh_par, x, theta, side, tws, mast, race_of, active, sa, sb, fmax, src),
-        "detect": lambda n, p: t_detect(n, p, x, td_eff, awa, race_of, active, bl, duck_state, duck_partner, tacking,
+        "detect": lambda n, p: t_detect(n, p, x, td_eff, awa, race_of, active, bl, duck_state, duck_pref, tacking,
                                         fmax, src, ia_par, code, part, vals),
         "legs": lambda n, p: t_legs(n, crew_t, active, x.copy(), twd, done.copy(), dt),
     }

@@ -319,10 +319,10 @@ def test_detection_with_a_larger_candidate_list_is_the_same():
         for variant in range(3):
             code, part, vals = z.copy(), z.copy(), np.zeros((n, K.NIV))
             if variant == 0:
-                _detect(x, twd, awa, race, active, bl, z, z, tacking, fmax, src, par, code, part, vals)
+                _detect(x, twd, awa, race, active, bl, z, np.full(n, np.nan), tacking, fmax, src, par, code, part, vals)
             else:
                 s, e, nb = _neighbours(x, race, detect_radius(x, active, bl, par) + 500.0 * variant)
-                _detect_nb(x, twd, awa, race, active, bl, z, z, tacking, fmax, src, par, code, part, vals,
+                _detect_nb(x, twd, awa, race, active, bl, z, np.full(n, np.nan), tacking, fmax, src, par, code, part, vals,
                            variant == 2, s, e, nb)
             outs.append((code, part, vals))
         for o in outs[1:]:
@@ -346,7 +346,7 @@ def test_a_right_of_way_boat_about_to_be_hit_avoids_and_is_marked():
     par = Interactions(InteractionParams(), race, bl, np.full(n, 32.0))._par
     z = np.zeros(n, np.int64)
     code, part, vals = z.copy(), np.full(n, -1, np.int64), np.zeros((n, K.NIV))
-    _detect(x, twd, awa, race, active, bl, z, z, np.zeros(n, np.bool_), np.zeros(n), np.full(n, -1, np.int64), par,
+    _detect(x, twd, awa, race, active, bl, z, np.full(n, np.nan), np.zeros(n, np.bool_), np.zeros(n), np.full(n, -1, np.int64), par,
             code, part, vals)
     assert list(code) == [K.IA_GIVE_WAY, K.IA_GIVE_WAY] and list(part) == [1, 0]
     assert vals[0, K.IV_AVOID] == 0.0 and vals[1, K.IV_AVOID] == 1.0

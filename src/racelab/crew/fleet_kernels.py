@@ -71,7 +71,7 @@ N_TWD_REF N_TWD_F N_HEADER N_T_TACK_END N_T_RECOV N_C_T0 N_C_S N_C_C N_F_S N_F_C
 N_TWA_CLOSE N_HEAD_SENT N_AWA_MAG
 P_T P_BEARING P_LENGTH
 D_AWA_MAG D_T0 SH_T0 BLOCK
-N_T_GYBE""".split()
+N_T_GYBE D_TWA""".split()
 for _k, _n in enumerate(_names_fs):
     globals()["FS_" + _n] = _k
 NFS = len(_names_fs)
@@ -1347,6 +1347,10 @@ def _right_of_way(fp, ip, fs, is_, i, t, s, twd, vmg, vmg_t, dist, ia_code, ia_p
                            (fs[i, FS_N_AWA_MAG] if fs[i, FS_N_AWA_MAG] == fs[i, FS_N_AWA_MAG] else
                             _awa_magnitude(fs, i)))
     fs[i, FS_D_T0] = t
+    # the course to come back to (|TWA|): the heading steered for in heading mode, else the present one
+    h_pref = fs[i, FS_HEAD_REF] if (is_[i, IS_MODE] == M_HEADING and fs[i, FS_HEAD_REF] == fs[i, FS_HEAD_REF]) \
+        else fs[i, FS_L_HEAD]
+    fs[i, FS_D_TWA] = abs(wrap(twd - h_pref))
     is_[i, IS_D_PARTNER] = j
     # a give-way course change, or (IV_AVOID) a right-of-way boat's to avoid contact (RRS 14)
     emit(ev_n, ev_b, ev_c, ev_t, ev_v, i, EV_AVOID if ia_v[i, IV_AVOID] != 0.0 else EV_DUCK, t,
@@ -1384,6 +1388,25 @@ def _tactics(fp, ip, fs, is_, i, t, s, twd, vmg, vmg_t, dist, ia_code, ia_part, 
         return nav_tack(fp, ip, fs, is_, i, t, EV_COVER_TACK, s, twd, vmg, vmg_t, dist,
                         (float(j), ia_v[i, IV_LEAD], ia_v[i, IV_RANGE], skill, _NAN), E)
     return False
+
+
+@_kernel()
+def duck_resume(fs, is_, i, heading, twd):
+    """The heading [rad] ducking boat i would come back to: the course it sailed when its duck began (its
+    |TWA|) on its present tack, in the wind ``twd`` [rad]; NaN when it is not ducking. The interaction
+    detection tests this course too (:func:`racelab.sim.interact._detect`): a duck lasts until the course
+    it returns to is clear, and steers as close to it as clears."""
+    if is_[i, IS_N_STATE] != N_DUCK or fs[i, FS_D_TWA] != fs[i, FS_D_TWA]:
+        return _NAN
+    twa = wrap(twd - heading)
+    return twd - math.copysign(fs[i, FS_D_TWA], twa if twa != 0.0 else 1.0)
+
+
+@_kernel()
+def duck_resumes(fs, is_, x, twd, out):
+    """:func:`duck_resume` of every boat into ``out`` (N,)."""
+    for i in range(x.shape[0]):
+        out[i] = duck_resume(fs, is_, i, x[i, 2], twd[i])
 
 
 @_kernel()

@@ -415,12 +415,13 @@ def _run_compiled(loop, wp, wgroups, x, xn, c, dt, cdt, k_ctl, models, crew, aut
         inter.fmax = np.ascontiguousarray(inter.fmax, dtype=float)
         inter.src = np.ascontiguousarray(inter.src, dtype=np.int64)
         ia_state = (inter.fmax, inter.src, inter.code, inter.part, inter.vals, inter._awa,
-                    np.array([int(inter._have_awa)], dtype=np.int64), zi.copy(), zi.copy(), np.zeros(n, np.bool_))
+                    np.array([int(inter._have_awa)], dtype=np.int64), zi.copy(), np.full(n, np.nan),
+                    np.zeros(n, np.bool_))
         ia_par, bl, mast, shadow_on = inter._par, inter.bl, inter.mast, sh is not None
     else:
         sh_par = np.zeros(8)
         ia_state = (np.zeros(n), np.full(n, -1, np.int64), crew.ia_code, crew.ia_part, crew.ia_v, np.zeros(n),
-                    np.zeros(1, np.int64), zi.copy(), zi.copy(), np.zeros(n, np.bool_))
+                    np.zeros(1, np.int64), zi.copy(), np.full(n, np.nan), np.zeros(n, np.bool_))
         ia_par, bl, mast, shadow_on = np.zeros(10), np.zeros(n), np.zeros(n), False
     ctl = (c["delta"], c["reef"], c["flat"], c["twist"], c["plan"])
     tws, twd, tw_eff, td_eff, aws, awa = (np.empty(n) for _ in range(6))

@@ -198,14 +198,14 @@ def run_segment(loop, max_steps, dt, cdt, k_ctl, parallel,
 
     ``ctl`` = (delta, reef, flat, twist, plan); ``crew`` = the FleetCrew arrays in crew_step's order;
     ``ev`` = its event slots; ``ia_state`` = (fmax, src, code, part, vals, awa_last, have_awa (1,),
-    duck_state, duck_partner, tacking); ``logs`` = (states, delta, reef, flat, twist, plan, aws, awa,
+    duck_state, duck_pref, tacking); ``logs`` = (states, delta, reef, flat, twist, plan, aws, awa,
     tws, twd).
     """
     cd, cr, cf, ct, cp = ctl
     (fp, ip, fs, is_, legs, tws_grid, beat_tab, vmg_tab, prof_s, prof_f, prof_n, tab_tws, tab_twa, tab_reef,
      tab_flat, tab_plan, dual) = crew
     ev_n, ev_b, ev_c, ev_t, ev_v = ev
-    fmax, src, code, part, vals, awa_last, have_awa, duck_state, duck_partner, tacking = ia_state
+    fmax, src, code, part, vals, awa_last, have_awa, duck_state, duck_pref, tacking = ia_state
     st_log, d_log, r_log, f_log, t_log, p_log, aws_log, awa_log, tws_log, twd_log = logs
     n = x.shape[0]
     n_races = racing.size
@@ -251,10 +251,10 @@ def run_segment(loop, max_steps, dt, cdt, k_ctl, parallel,
                     for i in range(n):
                         awa_last[i] = awa[i]
                         duck_state[i] = is_[i, K.IS_N_STATE]
-                        duck_partner[i] = is_[i, K.IS_D_PARTNER]
                         m = is_[i, K.IS_MODE]
                         tacking[i] = m == K.M_TACK_PID or m == K.M_TACK_PRESC
                     have_awa[0] = 1
+                    K.duck_resumes(fs, is_, x, td_eff, duck_pref)
                     reach = detect_radius(x, active, bl, ia_par)
                     moved = 0.0
                     for i in range(n):
@@ -264,7 +264,7 @@ def run_segment(loop, max_steps, dt, cdt, k_ctl, parallel,
                         nb_s, nb_e, nb = _neighbours(x, race_of, nb_r)
                         for i in range(n):
                             nb_x[i] = x[i, 0]
-                    _detect_nb(x, td_eff, awa, race_of, active, bl, duck_state, duck_partner, tacking, fmax, src,
+                    _detect_nb(x, td_eff, awa, race_of, active, bl, duck_state, duck_pref, tacking, fmax, src,
                                ia_par, code, part, vals, parallel, nb_s, nb_e, nb)
                 for i in range(n):
                     ev_n[i] = 0

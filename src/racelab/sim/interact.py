@@ -247,6 +247,25 @@ def _sweep_gap(x, p, q, bl, h2, sp, ve, vn, margin):
 
 
 @njit(error_model="numpy")
+def _cpa(rx, ry, wx, wy):
+    """(t*, d*) of the closest approach of a pair at relative position (rx, ry) [m] and relative velocity
+    (wx, wy) [m/s]; t* = 0 for a pair at rest relative to each other."""
+    w2 = wx * wx + wy * wy
+    ts = -(rx * wx + ry * wy) / w2 if w2 > 1e-12 else 0.0
+    dx, dy = rx + wx * ts, ry + wy * ts
+    return ts, math.sqrt(dx * dx + dy * dy)
+
+
+@njit(error_model="numpy")
+def _pref_velocity(x, i, pref, spd, ve, vn):
+    """Boat i's velocity [m/s] on the course it comes back to after a duck (pref[i]) at its present speed,
+    and whether it has one (else its present velocity)."""
+    if pref[i] == pref[i]:
+        return spd[i] * math.sin(pref[i]), spd[i] * math.cos(pref[i]), True
+    return ve[i], vn[i], False
+
+
+@njit(error_model="numpy")
 def _pass_side(x, p, q, vx, vy, ve, vn):
     """Which side p passes q on with velocity (vx, vy) [m/s]: the sign of r x w (+1 / -1)."""
     rx, ry = x[q, 0] - x[p, 0], x[q, 1] - x[p, 1]
@@ -281,12 +300,14 @@ def _search_turn(k, step_a, lo, lim):
 
 
 @njit(error_model="numpy")
-def _vo_joint(x, p, qs, cds, sides, m, twd, ve, vn, sp, max_duck, bl, prev):
+def _vo_joint(x, p, qs, cds, sides, m, twd, ve, vn, sp, max_duck, bl, prev, h0):
     """The smallest course change of p (2 deg steps, alternating away from and towards the wind), between
     close-hauled (|TWA| 40 deg) and |TWA| max_duck, whose straight track at speed sp passes each of the m
     boats qs[:m] (moving on) at >= its clearance cds[k]; else the turn with the largest worst-case ratio
-    (CPA / clearance). A signed turn [rad] (+ = away from the wind on port, clockwise): a
-    velocity-obstacle search.
+    (CPA / clearance). A signed turn [rad] from the heading ``h0`` (+ = away from the wind on port,
+    clockwise): a velocity-obstacle search. ``h0`` is the course p prefers: its present heading, or for a
+    ducking boat the course it comes back to (:func:`racelab.crew.fleet_kernels.duck_resume`), so that a
+    duck steers as close to that course as clears.
 
     Constraints on top, in this order of precedence:
 
@@ -303,12 +324,12 @@ def _vo_joint(x, p, qs, cds, sides, m, twd, ve, vn, sp, max_duck, bl, prev):
     them from the last) wins; without any, the largest ratio, discounted by 0.7 for a turn to the
     wrong side and 0.85 for a change of passing side; when every turn fails the sweep, the one that
     keeps the hulls farthest apart in it."""
-    side = 1.0 if ((twd[p] - x[p, 2] + math.pi) % (2.0 * math.pi) - math.pi) < 0.0 else -1.0
-    twa_p = abs((twd[p] - x[p, 2] + math.pi) % (2.0 * math.pi) - math.pi)
+    side = 1.0 if ((twd[p] - h0 + math.pi) % (2.0 * math.pi) - math.pi) < 0.0 else -1.0
+    twa_p = abs((twd[p] - h0 + math.pi) % (2.0 * math.pi) - math.pi)
     # a boat already off the wind (overstood, sailing back to the line) may bear away further, short of a gybe
     far = max_duck if twa_p < max_duck else min(twa_p + 0.25 * math.pi, 175.0 * math.pi / 180.0)
-    lim = (side * (twd[p] - x[p, 2]) + far + math.pi) % (2.0 * math.pi) - math.pi
-    lo = min((side * (twd[p] - x[p, 2]) + 40.0 * math.pi / 180.0 + math.pi) % (2.0 * math.pi) - math.pi, 0.0)
+    lim = (side * (twd[p] - h0) + far + math.pi) % (2.0 * math.pi) - math.pi
+    lo = min((side * (twd[p] - h0) + 40.0 * math.pi / 180.0 + math.pi) % (2.0 * math.pi) - math.pi, 0.0)
     luff_only = False
     bear_only = False
     for c in range(m):
@@ -335,7 +356,7 @@ def _vo_joint(x, p, qs, cds, sides, m, twd, ve, vn, sp, max_duck, bl, prev):
             continue
         if (luff_only and a_try > 0.0) or (bear_only and a_try < 0.0):
             continue
-        h2 = x[p, 2] + side * a_try
+        h2 = h0 + side * a_try
         vx, vy = sp * math.sin(h2), sp * math.cos(h2)
         ok = True
         for c in range(m):
@@ -368,7 +389,7 @@ def _vo_joint(x, p, qs, cds, sides, m, twd, ve, vn, sp, max_duck, bl, prev):
             break
         if where < 0:
             continue
-        h2 = x[p, 2] + side * a_try
+        h2 = h0 + side * a_try
         vx, vy = sp * math.sin(h2), sp * math.cos(h2)
         worst = np.inf
         same = True
@@ -494,22 +515,23 @@ def _tack_blocks_parallel(x, twd, active, tacking, bl, duck_state, twa_a, spd, v
 
 
 @njit(error_model="numpy")
-def _aim(x, p, cq, cd, cs, nc, twd, ve, vn, max_duck, bl, prev, vals):
+def _aim(x, p, cq, cd, cs, nc, twd, ve, vn, max_duck, bl, prev, pref, vals):
     sp = math.hypot(ve[p], vn[p])
-    vals[p, K.IV_AIM] = x[p, 2] + _vo_joint(x, p, cq[p], cd[p], cs[p], nc[p], twd, ve, vn, sp, max_duck, bl, prev[p])
+    h0 = pref[p] if pref[p] == pref[p] else x[p, 2]
+    vals[p, K.IV_AIM] = h0 + _vo_joint(x, p, cq[p], cd[p], cs[p], nc[p], twd, ve, vn, sp, max_duck, bl, prev[p], h0)
 
 
 @njit(error_model="numpy")
-def _aims(x, give, cq, cd, cs, nc, twd, ve, vn, max_duck, bl, prev, vals):
+def _aims(x, give, cq, cd, cs, nc, twd, ve, vn, max_duck, bl, prev, pref, vals):
     """The give-way boats' courses (:func:`_vo_joint`), one boat's row each."""
     for k in range(give.size):
-        _aim(x, give[k], cq, cd, cs, nc, twd, ve, vn, max_duck, bl, prev, vals)
+        _aim(x, give[k], cq, cd, cs, nc, twd, ve, vn, max_duck, bl, prev, pref, vals)
 
 
 @njit(error_model="numpy", parallel=True)
-def _aims_parallel(x, give, cq, cd, cs, nc, twd, ve, vn, max_duck, bl, prev, vals):
+def _aims_parallel(x, give, cq, cd, cs, nc, twd, ve, vn, max_duck, bl, prev, pref, vals):
     for k in prange(give.size):
-        _aim(x, give[k], cq, cd, cs, nc, twd, ve, vn, max_duck, bl, prev, vals)
+        _aim(x, give[k], cq, cd, cs, nc, twd, ve, vn, max_duck, bl, prev, pref, vals)
 
 
 @njit(error_model="numpy")
@@ -532,21 +554,24 @@ def detect_radius(x, active, bl, par):
 
 
 @njit(error_model="numpy")
-def _detect(x, twd, awa, race, active, bl, duck_state, duck_partner, tacking, fmax, src, par, code, part, vals,
+def _detect(x, twd, awa, race, active, bl, duck_state, pref, tacking, fmax, src, par, code, part, vals,
             parallel=False):
     """Per boat: the interaction code, its partner and the numbers (crew/fleet_kernels IV_*).
 
     ``code`` and ``vals`` are outputs, and carry one thing from call to call: a ducking boat's previous
     aim (``vals[:, IV_AIM]`` where ``code`` was ``IA_GIVE_WAY``), so that it keeps passing on the side it
-    chose. Pass the same arrays every call (fresh zeros only lose that memory). ``parallel``: the give-way
+    chose. Pass the same arrays every call (fresh zeros only lose that memory). ``pref``: per boat, the
+    course [rad] a ducking boat comes back to (:func:`racelab.crew.fleet_kernels.duck_resume`), NaN for
+    none: its conflicts are tested on that course too, and its new course searched from it (a duck lasts
+    until the course it returns to is clear). ``parallel``: the give-way
     courses and the tack checks (each boat's own row) on numba's threads; the same numbers either way."""
     nb_s, nb_e, nb = _neighbours(x, race, detect_radius(x, active, bl, par))
-    _detect_nb(x, twd, awa, race, active, bl, duck_state, duck_partner, tacking, fmax, src, par, code, part, vals,
+    _detect_nb(x, twd, awa, race, active, bl, duck_state, pref, tacking, fmax, src, par, code, part, vals,
                parallel, nb_s, nb_e, nb)
 
 
 @njit(error_model="numpy")
-def _detect_nb(x, twd, awa, race, active, bl, duck_state, duck_partner, tacking, fmax, src, par, code, part, vals,
+def _detect_nb(x, twd, awa, race, active, bl, duck_state, pref, tacking, fmax, src, par, code, part, vals,
                parallel, nb_s, nb_e, nb):
     """:func:`_detect` with the candidate pairs given: boat i's candidates nb[nb_s[i]:nb_e[i]] in ascending
     index order, any superset of the boats within :func:`detect_radius` in x (each rule tests its own
@@ -618,6 +643,27 @@ def _detect_nb(x, twd, awa, race, active, bl, duck_state, duck_partner, tacking,
                 # hysteresis: a ducking boat keeps its conflicts until they are well clear or behind it
                 ducking = duck_state[p] == K.N_DUCK
                 conflict = ts > 0.0 and ts < horizon and ds < (2.0 if ducking else 1.0) * clear * lb
+                # either boat ducking: the pair tested again with it back on its course (pref): the duck,
+                # or the stand-on boat's avoidance, goes on while coming back would meet the other
+                vpx, vpy, hp = _pref_velocity(x, p, pref, spd, ve, vn)
+                vqx, vqy, hq = _pref_velocity(x, q, pref, spd, ve, vn)
+                ts2, ds2 = (_cpa(rx, ry, vqx - vpx, vqy - vpy) if (hp or hq) else (ts, ds))
+                # RRS 14: q about to be hit as things are, or (q avoiding already) if it came back to its course
+                imm = ts > 0.0 and ts < T_LAST and ds < D_LAST * lb
+                ta, da = ts, ds
+                if not imm and hq and ts2 > 0.0 and ts2 < T_LAST and ds2 < D_LAST * lb:
+                    imm = True
+                    ta, da = ts2, ds2
+                if not conflict and hp:
+                    conflict = ts2 > 0.0 and ts2 < horizon and ds2 < 2.0 * clear * lb
+                    if conflict:
+                        ts, ds = ts2, ds2
+                if imm and ta < av_t[q]:
+                    avoid[q] = True
+                    av_t[q] = ta
+                    av_p[q] = p
+                    av_d[q] = da
+                    av_x[q] = True
                 if not conflict:
                     continue
                 sp = math.hypot(ve[p], vn[p])
@@ -626,12 +672,6 @@ def _detect_nb(x, twd, awa, race, active, bl, duck_state, duck_partner, tacking,
                     cd[p, nc[p]] = (1.0 + duck_c) * clear * lb
                     cs[p, nc[p]] = 0
                     nc[p] += 1
-                if ts < T_LAST and ds < D_LAST * lb and ts < av_t[q]:
-                    avoid[q] = True
-                    av_t[q] = ts
-                    av_p[q] = p
-                    av_d[q] = ds
-                    av_x[q] = True
                 code[p] = K.IA_GIVE_WAY
                 if ts < best_t[p]:          # the partner is the most urgent conflict
                     best_t[p] = ts
@@ -673,9 +713,16 @@ def _detect_nb(x, twd, awa, race, active, bl, duck_state, duck_partner, tacking,
                 dx, dy = rx + wx * ts, ry + wy * ts
                 ds = math.sqrt(dx * dx + dy * dy)
                 ducking = duck_state[i] == K.N_DUCK or duck_state[j] == K.N_DUCK
-                if not (close or (ts > 0.0 and ts < 20.0 and ds < (2.0 if ducking else 1.5) * lb)):
-                    continue
+                # a ducking boat tested again back on its course (pref): it keeps clear until that is clear
+                vix, viy, hi = _pref_velocity(x, i, pref, spd, ve, vn)
+                vjx, vjy, hj = _pref_velocity(x, j, pref, spd, ve, vn)
+                ts2, ds2 = (_cpa(rx, ry, vjx - vix, vjy - viy) if (hi or hj) else (ts, ds))
                 imminent = ts > 0.0 and ts < T_LAST and ds < D_LAST * lb
+                imm2 = (hi or hj) and ts2 > 0.0 and ts2 < T_LAST and ds2 < D_LAST * lb
+                if not (close or (ts > 0.0 and ts < 20.0 and ds < (2.0 if ducking else 1.5) * lb)):
+                    if not ((hi or hj) and ts2 > 0.0 and ts2 < 20.0 and ds2 < 2.0 * lb):
+                        continue
+                    ts, ds = ts2, ds2
                 if close and ts <= 0.0:
                     ts = 0.0
                     ds = math.sqrt(rx * rx + ry * ry)
@@ -707,6 +754,9 @@ def _detect_nb(x, twd, awa, race, active, bl, duck_state, duck_partner, tacking,
                     vals[k, K.IV_TCPA] = ts
                     vals[k, K.IV_DCPA] = ds
                     vals[k, K.IV_DIST] = sp * ts
+                if not imminent and imm2 and duck_state[o] == K.N_DUCK:
+                    imminent = True                     # o avoiding already: until it can come back to its course
+                    ts, ds = ts2, ds2
                 if imminent and ts < av_t[o] and not tacking[o]:
                     avoid[o] = True
                     av_t[o] = ts
@@ -727,9 +777,9 @@ def _detect_nb(x, twd, awa, race, active, bl, duck_state, duck_partner, tacking,
             give[n_give] = p
             n_give += 1
     if parallel and n_give > 1:
-        _aims_parallel(x, give[:n_give], cq, cd, cs, nc, twd, ve, vn, max_duck, bl, prev, vals)
+        _aims_parallel(x, give[:n_give], cq, cd, cs, nc, twd, ve, vn, max_duck, bl, prev, pref, vals)
     else:
-        _aims(x, give[:n_give], cq, cd, cs, nc, twd, ve, vn, max_duck, bl, prev, vals)
+        _aims(x, give[:n_give], cq, cd, cs, nc, twd, ve, vn, max_duck, bl, prev, pref, vals)
     # ---- RRS 14: a boat whose give-way boat is about to hit it (closest approach under D_LAST lengths
     # within T_LAST s) keeps clear too (IV_AVOID: recorded as its 'avoid'), by the same search against the
     # give-way boats' new courses; in a crossing to the other side: luffing when the give-way boat bears away to
@@ -764,8 +814,9 @@ def _detect_nb(x, twd, awa, race, active, bl, duck_state, duck_partner, tacking,
             code[q] = K.IA_GIVE_WAY
             vals[q, K.IV_AVOID] = 1.0
             sp = math.hypot(ve[q], vn[q])
-            vals[q, K.IV_AIM] = x[q, 2] + _vo_joint(x, q, cq[q], cd[q], cs[q], nc[q], twd, ve2, vn2, sp, max_duck,
-                                                    bl, prev[q])
+            h0 = pref[q] if pref[q] == pref[q] else x[q, 2]
+            vals[q, K.IV_AIM] = h0 + _vo_joint(x, q, cq[q], cd[q], cs[q], nc[q], twd, ve2, vn2, sp, max_duck, bl,
+                                               prev[q], h0)
     # ---- would a tack now create a conflict? (the heading mirrored across the wind, 70 % of the speed)
     if do_x:
         if parallel:
@@ -913,8 +964,12 @@ class Interactions:
         self._awa[:] = awa
         self._twd = np.array(twd, dtype=float)
         self._have_awa = True
-        _detect(np.ascontiguousarray(x), np.ascontiguousarray(twd), np.ascontiguousarray(awa), self.race,
-                np.ascontiguousarray(active), self.bl, crew.nav_state, crew.is_[:, K.IS_D_PARTNER], crew.tacking,
+        x = np.ascontiguousarray(x)
+        twd = np.ascontiguousarray(twd, dtype=float)
+        pref = np.empty(x.shape[0])
+        K.duck_resumes(crew.fs, crew.is_, x, twd, pref)
+        _detect(x, twd, np.ascontiguousarray(awa), self.race,
+                np.ascontiguousarray(active), self.bl, crew.nav_state, pref, crew.tacking,
                 self.fmax, self.src, self._par, self.code, self.part, self.vals)
         return self.code, self.part, self.vals
 
