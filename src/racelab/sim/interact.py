@@ -448,7 +448,12 @@ def _vo_joint(x, p, qs, cds, sides, m, twd, ve, vn, sp, max_duck, bl, prev, h0):
 def _tack_block(x, twd, active, tacking, bl, duck_state, twa_a, spd, ve, vn, nb_s, nb_e, nb, horizon, clear, vals,
                 i):
     """Would boat i, tacking now, meet a boat (the heading mirrored across the wind, 70 % of the speed)?
-    Then vals[i, IV_BLOCK] = that boat + 1 (it writes boat i's row only: boats are independent)."""
+    Then vals[i, IV_BLOCK] = that boat + 1 (it writes boat i's row only: boats are independent).
+
+    A boat within 2 lengths on the side i's bow turns to (to windward) blocks the tack outright. Any
+    other boat blocks it only if, after the tack, the pair would close to under 1.5 clearances and
+    closer than it is now: a boat close to leeward or astern does not stop the windward boat tacking
+    away from it (else two boats side by side would block each other's tack for ever)."""
     up_duck = 150.0 * math.pi / 180.0     # a ducking boat still counts as beating up to |TWA| 150 deg
     if not active[i] or tacking[i]:
         return
@@ -468,8 +473,10 @@ def _tack_block(x, twd, active, tacking, bl, duck_state, twa_a, spd, ve, vn, nb_
         if d0 > 0.5 * horizon * 10.0 + clear * lb:
             continue
         if d0 < 2.0 * lb:
-            vals[i, K.IV_BLOCK] = j + 1.0
-            break
+            left = math.sin(x[i, 2]) * ry - math.cos(x[i, 2]) * rx      # > 0: j to port of i
+            if (twa_i < 0.0 and left > 0.0) or (twa_i > 0.0 and left < 0.0):
+                vals[i, K.IV_BLOCK] = j + 1.0                          # on the side the bow turns to
+                break
         twa_j = twa_a[j]
         lim_j = up_duck if duck_state[j] == K.N_DUCK else 0.5 * math.pi
         if abs(twa_j) >= lim_j or (twa_i > 0.0) != (twa_j > 0.0):
@@ -492,7 +499,8 @@ def _tack_block(x, twd, active, tacking, bl, duck_state, twa_a, spd, ve, vn, nb_
             if ts <= 0.0 or ts >= t_look:
                 continue
             dx, dy = rx + wx * ts, ry + wy * ts
-            if math.sqrt(dx * dx + dy * dy) < 1.5 * clear * lb:
+            dm = math.sqrt(dx * dx + dy * dy)
+            if dm < 1.5 * clear * lb and dm < d0 - 0.25 * lb:
                 blocked = True
         if blocked:
             vals[i, K.IV_BLOCK] = j + 1.0
