@@ -364,3 +364,59 @@ def test_avoid_events_name_a_boat_that_was_not_keeping_clear(fleet20):
         assert "RRS 14" in e[4]
     if sc.name.endswith("-both-tacks"):
         assert avoid                   # boats converging from the gun: some right-of-way boats must avoid
+
+
+def _detect_two(x, *, duck_state=(0, 0), pref=(math.nan, math.nan)):
+    """_detect on constructed boats (wind from the north, 25 m boats): (code, part, vals)."""
+    from racelab.sim.interact import _detect
+    n = x.shape[0]
+    twd = np.zeros(n)
+    awa = -np.sign(np.mod(twd - x[:, 2] + math.pi, 2 * math.pi) - math.pi) * 0.4
+    race, active, bl = np.zeros(n, np.int64), np.ones(n, np.bool_), np.full(n, 25.0)
+    par = Interactions(InteractionParams(), race, bl, np.full(n, 32.0))._par
+    code, part, vals = np.zeros(n, np.int64), np.full(n, -1, np.int64), np.zeros((n, K.NIV))
+    _detect(x, twd, awa, race, active, bl, np.asarray(duck_state, np.int64), np.asarray(pref, float),
+            np.zeros(n, np.bool_), np.zeros(n), np.full(n, -1, np.int64), par, code, part, vals)
+    return code, part, vals
+
+
+def test_side_by_side_the_windward_boat_may_tack_away_the_leeward_may_not():
+    """Two boats on port 1.2 lengths abeam: the leeward boat's tack would turn it into the windward boat
+    (blocked); the windward boat's tack turns it away from the leeward boat (not blocked). Blocking both
+    left pairs side by side unable to tack for a kilometre."""
+    x = np.zeros((2, 8))
+    psi = math.pi / 4                                      # NE, close-hauled on port
+    left = np.array([-math.cos(psi), math.sin(psi)])       # to port of the heading: to windward on port
+    x[:, 2], x[:, 4] = psi, 4.0
+    x[1, :2] = 30.0 * left                                 # boat 1 abeam to windward of boat 0
+    _, _, vals = _detect_two(x)
+    assert vals[0, K.IV_BLOCK] == 2.0                      # boat 0 (leeward): blocked by boat 1
+    assert vals[1, K.IV_BLOCK] == 0.0                      # boat 1 (windward): free to tack away
+    # mirrored onto starboard (x -> -x, headings negated): the same answer
+    xm = x.copy()
+    xm[:, 0], xm[:, 2] = -x[:, 0], -x[:, 2]
+    _, _, vm = _detect_two(xm)
+    assert vm[0, K.IV_BLOCK] == 2.0 and vm[1, K.IV_BLOCK] == 0.0
+
+
+def test_a_duck_lasts_while_the_course_it_returns_to_would_meet_the_other_boat():
+    """A port boat that bore away to TWA 135 deg to pass astern of a starboard boat is clear on its new
+    heading: without its course to come back to (close-hauled, on which the two would meet) its duck
+    ends; with it, it keeps giving way, and its new aim clears the other boat and lies no farther from
+    that course than its present heading."""
+    T = 40.0
+    d = 4.0 * math.sin(math.pi / 4) * T
+    x = np.zeros((2, 8))
+    x[0, [0, 2, 4]] = -d, 3 * math.pi / 4, 4.0             # port boat, borne away to SE
+    x[1, [0, 2, 4]] = d, -math.pi / 4, 4.0                 # starboard boat, NW: the two meet at (0, d) on course
+    code, _, _ = _detect_two(x, duck_state=(K.N_DUCK, 0))
+    assert code[0] == K.IA_NONE                            # clear as it sails now: the duck would end
+    code, part, vals = _detect_two(x, duck_state=(K.N_DUCK, 0), pref=(math.pi / 4, math.nan))
+    assert code[0] == K.IA_GIVE_WAY and part[0] == 1
+    aim = vals[0, K.IV_AIM]
+    turn_now = abs(np.mod(x[0, 2] - math.pi / 4 + math.pi, 2 * math.pi) - math.pi)
+    assert abs(np.mod(aim - math.pi / 4 + math.pi, 2 * math.pi) - math.pi) <= turn_now + 1e-9
+    p = InteractionParams()
+    _, dcpa = closest_approach(x[0, 0], x[0, 1], 4.0 * math.sin(aim), 4.0 * math.cos(aim),
+                               x[1, 0], x[1, 1], 4.0 * math.sin(x[1, 2]), 4.0 * math.cos(x[1, 2]))
+    assert dcpa >= (1.0 + p.duck_clearance) * p.clearance * 25.0 - 1e-6

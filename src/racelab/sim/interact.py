@@ -677,7 +677,9 @@ def _detect_nb(x, twd, awa, race, active, bl, duck_state, pref, tacking, fmax, s
                 sp = math.hypot(ve[p], vn[p])
                 if nc[p] < MAXC:
                     cq[p, nc[p]] = q
-                    cd[p, nc[p]] = (1.0 + duck_c) * clear * lb
+                    # a ducking boat steers for the clearance at which its conflict ends (hysteresis): it
+                    # does not creep back to the edge of it as it comes back towards its course
+                    cd[p, nc[p]] = (max(1.0 + duck_c, 2.0) if ducking else 1.0 + duck_c) * clear * lb
                     cs[p, nc[p]] = 0
                     nc[p] += 1
                 code[p] = K.IA_GIVE_WAY
@@ -753,7 +755,7 @@ def _detect_nb(x, twd, awa, race, active, bl, duck_state, pref, tacking, fmax, s
                 sp = math.hypot(ve[k], vn[k])
                 if nc[k] < MAXC:
                     cq[k, nc[k]] = o
-                    cd[k, nc[k]] = SAME_TACK_CLEAR * lb
+                    cd[k, nc[k]] = (2.0 if duck_state[k] == K.N_DUCK else SAME_TACK_CLEAR) * lb
                     cs[k, nc[k]] = sd
                     nc[k] += 1
                 if not (code[k] == K.IA_GIVE_WAY and vals[k, K.IV_TCPA] <= ts):
