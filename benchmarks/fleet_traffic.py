@@ -1,6 +1,6 @@
 """Traffic on a windward-leeward course: how often 20-boat fleets collide, fail to finish, and luff off the wind.
 
-    .venv/bin/python benchmarks/fleet_traffic.py [--spacings 40,45,...,95] [--boats 20] [--laps 2]
+    .venv/bin/python benchmarks/fleet_traffic.py [--spacings 40,42.5,...,97.5] [--boats 20] [--laps 2]
 
 The stress test of the interaction rules beyond the test fleets of ``tests/sim/test_interact.py`` (which
 beat to one mark): ``fleet_scenario(N, spacing)`` (test case 1's boat, wind and crews) on a 1 NM
@@ -19,8 +19,8 @@ Per race and in total (one JSON object per line, then a ``total`` line):
 * the count of each interaction event kind.
 
 The races are deterministic (the same code gives the same figures), but the outcome of one race is
-chaotic in the rules' details: compare versions on the total over many spacings, not on one race.
-Measured, never asserted.
+chaotic in the rules' details: compare versions on the total over many spacings, not on one race
+(the default is 24 races, about 2-3 minutes; twelve proved too few). Measured, never asserted.
 """
 
 from __future__ import annotations
@@ -69,7 +69,8 @@ def offwind_luffs(result, *, start_twa_deg: float = 100.0, luff_deg: float = 60.
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--spacings", default="40,45,50,55,60,65,70,75,80,85,90,95", help="start spacings [m]")
+    ap.add_argument("--spacings", default=",".join(f"{40 + 2.5 * k:g}" for k in range(24)),
+                    help="start spacings [m], comma-separated")
     ap.add_argument("--boats", type=int, default=20)
     ap.add_argument("--laps", type=int, default=2)
     args = ap.parse_args()

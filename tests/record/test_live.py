@@ -214,7 +214,7 @@ def _latest(rows, comp, t):
 
 @pytest.fixture(scope="module")
 def live_and_replay(tmp_path_factory):
-    """Test case 1's fleet on a short windward-leeward course (0.08 NM, 1 lap, 120 s): marks rounded
+    """Test case 1's fleet on a short windward-leeward course (0.08 NM, 1 lap, 160 s): marks rounded
     (new legs for the laylines), tacks and a direct-to-mark switch (AWA setpoint changes), a boat
     finished, streamed live with every boat's wind and written as the
     replay (write_rrd) from the same race."""
@@ -224,7 +224,7 @@ def live_and_replay(tmp_path_factory):
 
     rr.set_strict_mode(True)
     base = load_scenario("test_case_1")
-    sc = dataclasses.replace(base, t_max=120.0, course=course_from_dict(
+    sc = dataclasses.replace(base, t_max=160.0, course=course_from_dict(
         {"kind": "windward_leeward", "length_nm": 0.08, "laps": 1}, path="course"))
     live = LiveStream(sc, mode="memory", human="A")
     res = run(sc, engine="fleet", on_step=lambda t, step, x, c, ev, wind: live.log_step(t, step, x, c, ev, wind=wind))
