@@ -492,14 +492,11 @@ def _tack_block(x, twd, active, tacking, bl, duck_state, twa_a, spd, ve, vn, nb_
                 h_cl = twd[j] - math.copysign(BEAT_TWA, twa_j)
                 vej, vnj = spd[j] * math.sin(h_cl), spd[j] * math.cos(h_cl)
             wx, wy = vej - ve2, vnj - vn2
-            w2 = wx * wx + wy * wy
-            if w2 <= 1e-12:
+            if wx * wx + wy * wy <= 1e-12:
                 continue
-            ts = -(rx * wx + ry * wy) / w2
+            ts, dm = _cpa(rx, ry, wx, wy)
             if ts <= 0.0 or ts >= t_look:
                 continue
-            dx, dy = rx + wx * ts, ry + wy * ts
-            dm = math.sqrt(dx * dx + dy * dy)
             if dm < 1.5 * clear * lb and dm < d0 - 0.25 * lb:
                 blocked = True
         if blocked:
@@ -641,12 +638,9 @@ def _detect_nb(x, twd, awa, race, active, bl, duck_state, pref, tacking, fmax, s
                 if rx * rx + ry * ry > reach * reach:             # cannot close within the horizon
                     continue
                 wx, wy = ve[q] - ve[p], vn[q] - vn[p]
-                w2 = wx * wx + wy * wy
-                if w2 <= 1e-12:
+                if wx * wx + wy * wy <= 1e-12:
                     continue
-                ts = -(rx * wx + ry * wy) / w2
-                dx, dy = rx + wx * ts, ry + wy * ts
-                ds = math.sqrt(dx * dx + dy * dy)
+                ts, ds = _cpa(rx, ry, wx, wy)
                 lb = max(bl[p], bl[q])
                 # hysteresis: a ducking boat keeps its conflicts until they are well clear or behind it
                 ducking = duck_state[p] == K.N_DUCK
@@ -716,12 +710,8 @@ def _detect_nb(x, twd, awa, race, active, bl, duck_state, pref, tacking, fmax, s
                 lb = max(bl[i], bl[j])
                 if rx * rx + ry * ry > (20.0 * lb) ** 2:
                     continue
-                wx, wy = ve[j] - ve[i], vn[j] - vn[i]
-                w2 = wx * wx + wy * wy
                 close = rx * rx + ry * ry < (1.5 * lb) ** 2      # already too close: separate, whatever t*
-                ts = -(rx * wx + ry * wy) / w2 if w2 > 1e-12 else 0.0
-                dx, dy = rx + wx * ts, ry + wy * ts
-                ds = math.sqrt(dx * dx + dy * dy)
+                ts, ds = _cpa(rx, ry, ve[j] - ve[i], vn[j] - vn[i])
                 ducking = duck_state[i] == K.N_DUCK or duck_state[j] == K.N_DUCK
                 # a ducking boat tested again back on its course (pref): it keeps clear until that is clear
                 vix, viy, hi = _pref_velocity(x, i, pref, spd, ve, vn)
