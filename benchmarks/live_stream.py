@@ -25,7 +25,8 @@ the min and max: on a shared 2-core machine the spread is the machine's load):
   entity every 200 ms, and these steps are not paced);
 * ``load_avg``: the machine's 1-minute load average after the runs.
 
-Measured, never asserted.
+Measured, never asserted. Figures before and after the fleet-batched ``log_step``: docs/helm.md,
+"Live viewer".
 """
 
 from __future__ import annotations

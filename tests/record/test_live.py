@@ -312,3 +312,252 @@ def test_live_crew_lanes_equal_the_replays(live_and_replay):
         assert seq(live[ent]) == seq(rep[ent]), ent
         assert st_live[ent] == st_rep[ent], ent
     assert set(e for e in live if "/crew/" in e) == set(lanes)
+
+
+# ---- the fleet-batched log_step (one encoding per quantity and step, prebuilt rows) against the
+# per-call code it replaced
+class _PerCallStream(LiveStream):
+    """The oracle: :meth:`LiveStream.log_step` as it was before it encoded every quantity once for the
+    whole fleet (racelab commit 97c07c8, verbatim but for the names of its two caches): one archetype
+    built and ``rec.log``-ged per boat, entity and step. The new stream must log the same rows."""
+
+    def __init__(self, *a, **k):
+        super().__init__(*a, **k)
+        self._ref_trim: dict = {}
+        self._ref_lay: dict = {}
+
+    def log_step(self, t, step, x, controls, events=(), obs=None, wind=None):
+        import math
+
+        from racelab.physics.dynamics import S
+        from racelab.record.rerun_rec import (_LEVELS, KNOT, SHEET_LIMIT, _boat_laylines, _event_text, _pose_quat,
+                                              _quat_z, _wrap_deg)
+        from racelab.sim.race import target_speed
+
+        rec = self.rec
+        t = float(t)
+        rec.set_time("sim_time", duration=t)
+        rec.set_time("step", sequence=int(step))
+        x = np.asarray(x, float)
+        delta = np.asarray(controls["delta"], float)
+        n = len(self.names)
+        first = self.rows == 0
+        for ev in events:                 # legs (for the laylines) and the crew lanes' event history
+            i = int(ev[1])
+            if 0 <= i < n:
+                self._lane_ev[i].append(ev)
+                if ev[2] == "race" and ev[3] == "mark":          # as rerun_rec._leg_per_step
+                    self._leg[i] = int((ev[5] or {}).get("leg", 0))
+        # every boat's values at once (the replay's formulas, rerun_rec._send_race)
+        psi = x[:, S.PSI]
+        pos = np.stack([x[:, S.X], x[:, S.Y], np.zeros(n)], 1)
+        q_pose, q_follow, q_rudder = _pose_quat(psi, x[:, S.PHI]), _quat_z(np.pi / 2 - psi), _quat_z(delta)
+        finite = np.isfinite(x).all(1)
+        if wind is not None:
+            awa = np.asarray(wind.awa, float)
+            tws = np.asarray(wind.tws, float)
+            twd = np.asarray(wind.twd, float)
+            twa = np.mod(twd - psi + np.pi, 2.0 * np.pi) - np.pi
+            beta = -np.clip(awa / 2.0, -SHEET_LIMIT, SHEET_LIMIT)
+            q_sheet = _quat_z(beta)
+            rows = {"awa": _wrap_deg(awa), "tws": tws / KNOT, "twd": np.degrees(twd) % 360.0,
+                    "vmg": (x[:, S.U] * np.cos(twa) + x[:, S.V] * np.sin(twa)) / KNOT,
+                    "sheet": np.degrees(beta)}
+            # the true-wind arrow: 10 m per knot, downwind, above the masthead (rerun_rec._send_race)
+            L = 10.0 * tws / KNOT
+            arrow = (pos + np.stack([np.zeros(n), np.zeros(n), self._mh * 1.3], 1),
+                     _quat_z(np.pi / 2 - (twd + np.pi)), np.stack([L, 0.6 * L / 10.0 + 1.0, np.ones(n)], 1))
+            target = np.full(n, np.nan)
+            lay_o, lay_a, lay_len = np.zeros((n, 3)), np.zeros((n, 2)), np.zeros(n)
+            for spec, idx in self._groups:
+                target[idx] = target_speed(spec.yacht, tws[idx], twa[idx]) / KNOT
+                lay_o[idx], lay_a[idx], lay_len[idx] = _boat_laylines(spec, self.scenario.course, np.full(len(idx), t),
+                                                                      tws[idx], twd[idx], self._leg[idx])
+            start_sp = self._sp[0] is None
+            if start_sp:                  # awa_ref signed by the starting tack (rerun_rec._send_race)
+                self._sp = [float(b.crew.awa_ref) * (1.0 if twa[i] >= 0 else -1.0)
+                            for i, b in enumerate(self.scenario.boats)]
+        for i, b in enumerate(self.names):
+            s = x[i]
+            if not finite[i]:
+                continue
+            base = f"race/boats/{b}"
+            rec.log(f"{base}/yacht", rr.Transform3D(translation=pos[i], quaternion=q_pose[i]))
+            rec.log(f"{base}/follow", rr.Transform3D(translation=pos[i], quaternion=q_follow[i]))
+            g = self._pivots[b]
+            self._turn(f"{base}/yacht/rudder", g["rudder_pivot"], q_rudder[i])
+            if self._prev is not None and np.all(np.isfinite(self._prev[i])):
+                p0 = np.array([self._prev[i][S.X], self._prev[i][S.Y], 0.0])
+                rec.log(f"{base}/track", rr.LineStrips3D([[p0, pos[i]]]))
+            rec.log(f"race/plots/speed/{b}", rr.Scalars(float(s[S.U]) / KNOT))
+            rec.log(f"race/plots/heel/{b}", rr.Scalars(math.degrees(float(s[S.PHI]))))
+            rec.log(f"race/plots/rudder/{b}", rr.Scalars(math.degrees(float(delta[i]))))
+            for q in ("reef", "flat", "twist"):           # slow: logged when they change
+                v = float(controls[q][i])
+                if self._ref_trim.get((b, q)) != v:
+                    self._ref_trim[(b, q)] = v
+                    rec.log(f"race/plots/{q}/{b}", rr.Scalars(v))
+            if wind is not None:
+                self._log_sails(b, g, q_sheet[i])
+                for q, v in rows.items():
+                    rec.log(f"race/plots/{q}/{b}", rr.Scalars(float(v[i])))
+                rec.log(f"{base}/wind", rr.Transform3D(translation=arrow[0][i], quaternion=arrow[1][i],
+                                                       scale=arrow[2][i]))
+                rec.log(f"race/plots/speed/{b}/target", rr.Scalars(float(target[i])))
+                self._ref_laylines(b, lay_o[i], lay_a[i], float(lay_len[i]))
+            elif b == self.human and obs is not None:
+                o = getattr(obs, "obs", obs)
+                beta_h = -min(max(o.awa / 2.0, -SHEET_LIMIT), SHEET_LIMIT)
+                self._log_sails(b, g, _quat_z(beta_h))
+                for q, v in {"awa": float(_wrap_deg(o.awa)), "tws": o.tws / KNOT, "twd": math.degrees(o.twd) % 360.0,
+                             "vmg": (o.u * math.cos(o.twa) + o.v * math.sin(o.twa)) / KNOT,
+                             "sheet": math.degrees(beta_h)}.items():
+                    rec.log(f"race/plots/{q}/{b}", rr.Scalars(v))
+        dt = float(self.scenario.dt)
+        if wind is not None:
+            self._log_setpoints(t, int(step), events, start_sp, dt, finite)
+        for ev in events:                 # at their own times (a decimated stream hands several steps' events)
+            tt, i, who, kind, detail, values = ev
+            i = int(i)
+            rec.set_time("sim_time", duration=float(tt))
+            rec.set_time("step", sequence=int(step) if float(tt) == t else int(round(float(tt) / dt)))
+            path = f"race/log/{self.names[i]}" if 0 <= i < n else "race/log/race"
+            rec.log(path, rr.TextLog(_event_text(who, kind, detail, values), level=_LEVELS.get(who, "INFO")))
+        touched = range(n) if first else sorted({int(ev[1]) for ev in events if 0 <= int(ev[1]) < n})
+        for i in touched:
+            self._log_lanes(i, dt)
+        self._prev = x.copy()
+        self._t_last = t
+        self.rows += 1
+
+
+    def _ref_laylines(self, b, origin, ang, length):
+        from racelab.record.rerun_rec import _quat_z
+
+        q = _quat_z(ang)
+        for j, side in enumerate(("starboard", "port")):
+            where = (float(origin[0]), float(origin[1]), length)
+            last = self._ref_lay.get((b, side))
+            path = f"race/boats/{b}/laylines/{side}"
+            if last is None or last[0] != where:
+                self.rec.log(path, rr.Transform3D(translation=origin, quaternion=q[j],
+                                                  scale=(max(length, 1e-3), 1.0, 1.0)))
+            elif last[1] != float(ang[j]):
+                self.rec.log(path, rr.Transform3D.from_fields(quaternion=q[j]))
+            else:
+                continue
+            self._ref_lay[(b, side)] = (where, float(ang[j]))
+
+
+def _nan_free(v):
+    """A component value (nested lists of numbers) with NaN as a string: rows compare with ``==``."""
+    if isinstance(v, list):
+        return [_nan_free(u) for u in v]
+    return "nan" if isinstance(v, float) and v != v else v
+
+
+def _content(path):
+    """Everything a recording holds, as the viewer reads it: entity path -> its temporal rows in
+    logged order (row id) as ``(sim_time [ns], step, {component: value})`` with only the components
+    the row has, and entity path -> {component: value} of its static rows."""
+    rows, static = defaultdict(list), defaultdict(dict)
+    for chunk in RrdReader(path).store().stream():
+        rb = chunk.to_record_batch()
+        ent = str(chunk.entity_path).lstrip("/")
+        comps = [c for c in rb.schema.names if ":" in c]
+        cols = {c: rb.column(c).to_pylist() for c in comps}
+        if "sim_time" not in rb.schema.names:
+            for c in comps:
+                static[ent][c] = _nan_free(cols[c][-1])
+            continue
+        ids = rb.column("rerun.controls.RowId").to_pylist()
+        ns = rb.column("sim_time").cast("int64").to_pylist()
+        steps = rb.column("step").to_pylist()
+        for k in range(rb.num_rows):
+            vals = {c: _nan_free(v[k]) for c, v in cols.items() if v[k] is not None}
+            rows[ent].append((ids[k], ns[k], steps[k], vals))
+    return {e: [r[1:] for r in sorted(v, key=lambda r: r[0])] for e, v in rows.items()}, dict(static)
+
+
+def _stream_both(sc, tmp_path, *, wind: bool, native: bool, monkeypatch):
+    """One race streamed at once by the fleet-batched LiveStream and by the per-call oracle (the same
+    hook arguments; boat C's state made NaN at steps 40-44); (result, new content, oracle content)."""
+    import racelab.record.live as live_mod
+    from racelab.physics.dynamics import S
+    from racelab.sim.run import run
+
+    monkeypatch.setattr(live_mod, "NATIVE_SEND", native)
+    nav = HumanNavigator([(10.0, "tack", 0)], shadow=NavigatorParams())
+    new = LiveStream(sc, mode="memory", human="A", recording_id="new")
+    ref = _PerCallStream(sc, mode="memory", human="A", recording_id="ref")
+
+    def on_step(t, step, x, controls, ev, wind=None):
+        kw = {"wind": wind} if wind is not None else {}
+        if 40 <= step < 45:               # a boat whose state is not finite is not logged (nor its next segment)
+            x = np.array(x)
+            x[2, S.U] = np.nan
+        for s in (new, ref):
+            s.log_step(t, step, x, controls, ev, obs=nav.last_ctx, **kw)
+
+    hook = on_step if wind else (lambda t, step, x, c, ev: on_step(t, step, x, c, ev))
+    res = run(sc, engine="fleet", navigators={"A": nav}, on_step=hook)
+    out = []
+    for s, name in ((new, "new"), (ref, "ref")):
+        s.close()
+        (tmp_path / f"{name}.rrd").write_bytes(s.drain())
+        out.append(_content(tmp_path / f"{name}.rrd"))
+    return res, out[0], out[1]
+
+
+@pytest.mark.parametrize("native", [True, False], ids=["native-send", "rr.log"])
+@pytest.mark.parametrize("wind", [True, False], ids=["wind", "obs"])
+def test_batched_stream_logs_the_per_call_streams_rows(tmp_path, monkeypatch, wind, native):
+    """The fleet-batched ``log_step`` (each quantity encoded once per step for every boat, each boat's
+    row a slice, sent prebuilt: natively or through ``rr.log``) logs exactly the rows of the per-call
+    code it replaced: the same entity paths, and per entity the same rows in the same order (times on
+    both timelines, components, values bit for bit: the same SDK encoders), the same statics. The
+    race (test case 1 on a 0.08 NM windward-leeward, 160 s) rounds marks (new layline targets),
+    trims, finishes boats and has the person's boat tack; a boat with a non-finite state for five
+    steps is skipped there."""
+    from racelab.course import from_dict as course_from_dict
+    from racelab.physics.dynamics import S
+    from racelab.record.live import PLOTS
+    from racelab.record.rerun_rec import KNOT
+
+    sc = dataclasses.replace(load_scenario("test_case_1"), t_max=160.0 if wind else 20.0, course=course_from_dict(
+        {"kind": "windward_leeward", "length_nm": 0.08, "laps": 1}, path="course"))
+    res, (rows, static), (ref_rows, ref_static) = _stream_both(sc, tmp_path, wind=wind, native=native,
+                                                               monkeypatch=monkeypatch)
+    lg = res.log
+    states = lg.states.copy()
+    states[40:45, 2, S.U] = np.nan                    # as streamed
+    # the comparison is not vacuous: every boat's streamed entities are there, with one row a step
+    # where the stream logs every step
+    parts = ["yacht", "follow", "yacht/rudder", "track"]
+    plots = [q for q in PLOTS if q not in ("awa", "tws", "twd", "vmg", "sheet")]
+    if wind:
+        parts += ["yacht/main", "yacht/jib", "wind", "laylines/starboard", "laylines/port"]
+        plots = list(PLOTS)
+    for i, b in enumerate(("A", "B", "C")):
+        ok = np.isfinite(states[:, i]).all(-1)
+        ents = [f"race/boats/{b}/{p}" for p in parts] + [f"race/plots/{q}/{b}" for q in plots]
+        for ent in ents + ([f"race/plots/speed/{b}/target", f"race/plots/awa/{b}/setpoint"] if wind else []):
+            assert ent in rows, ent
+        for ent in [f"race/boats/{b}/yacht", f"race/plots/speed/{b}"] + ([f"race/plots/vmg/{b}"] if wind else []):
+            assert len(rows[ent]) == ok.sum(), ent
+        # ... and anchored to the race itself: pose translation (float32) and speed at every step
+        steps = np.flatnonzero(ok)
+        pose = {st: r["Transform3D:translation"][0] for _, st, r in rows[f"race/boats/{b}/yacht"]}
+        speed = {st: r["Scalars:scalars"][0] for _, st, r in rows[f"race/plots/speed/{b}"]}
+        want = np.stack([states[steps, i, S.X], states[steps, i, S.Y], 0 * steps], 1).astype(np.float32)
+        np.testing.assert_array_equal(np.array([pose[k] for k in steps], np.float32), want)
+        np.testing.assert_array_equal([speed[k] for k in steps], states[steps, i, S.U] / KNOT)
+    # the per-call code's rows, entity by entity
+    assert sorted(rows) == sorted(ref_rows)
+    for ent in ref_rows:
+        assert len(rows[ent]) == len(ref_rows[ent]), ent
+        for k, (got, want) in enumerate(zip(rows[ent], ref_rows[ent], strict=True)):
+            assert got == want, f"{ent} row {k}: {got} != {want}"
+    for st in (static, ref_static):       # the wall-clock time each stream was opened
+        st["__properties"].pop("RecordingInfo:start_time")
+    assert static == ref_static

@@ -1,7 +1,7 @@
 """Live streaming of a running race to the Rerun viewer (the person-at-the-helm race, :mod:`racelab.helm`).
 
-:class:`LiveStream` logs one row per simulation step (``rr.log``, ~70 us a call: fine live, see
-RECIPES.md; a finished race is written columnar by :func:`racelab.record.rerun_rec.write_rrd`). It uses
+:class:`LiveStream` logs one row per simulation step and entity (row by row: fine live, see RECIPES.md;
+a finished race is written columnar by :func:`racelab.record.rerun_rec.write_rrd`). It uses
 the file recording's entity paths, statics and blueprint (:mod:`racelab.record.rerun_rec`), so the
 live view and the replay look the same (and the same formulas: sheeting
 ``beta = -clip(awa / 2, -80 deg, 80 deg)``, awa in (-180, 180] deg, tws in kn, twd in [0, 360) deg,
@@ -38,7 +38,16 @@ vmg = ``u cos twa + v sin twa`` in kn, which is the replay's ``xdot sin twd + yd
 Timelines ``sim_time`` (duration) and ``step`` (sequence), as in the file.
 
 Per step the per-boat numbers are computed for all boats at once (one NumPy call per quantity, one
-per yacht for the polar and the laylines); the cost is the ``rr.log`` calls, ~25-55 us each.
+per yacht for the polar and the laylines) and encoded to Arrow once for all boats, by the SDK's own
+encoders (``rr.Transform3D.from_fields``, ``rr.Scalars``, ``rr.LineStrips3D`` of N rows: the same
+descriptors, dtypes and float32 rounding as one archetype per boat). Each boat's row is a zero-copy
+slice of those arrays, sent prebuilt (:func:`_sender`: the SDK's native log call): about 21 sends per
+boat and step at ~10 us each, most of it the native call (~5 us per Arrow array), where one archetype
+built and ``rr.log``-ged per boat and entity cost 25-55 us. The viewer gets the same rows (the test
+``test_batched_stream_logs_the_per_call_streams_rows`` compares them, row by row and bit for bit,
+with the per-call code's). ``benchmarks/live_stream.py`` (a ``fleet_scenario`` with ``wind``, memory
+sink, 2-core machine at load 2-4): 0.30-0.36 ms per boat and step, 3.1 / 6.0 / 36 ms a step for
+10 / 20 / 100 boats (per-call: 0.9-1.3 ms per boat, 9.2 / 20.7 / 131 ms); docs/helm.md has the table.
 
 Sinks (``mode``)
     ``'spawn'``  start a viewer (the ``rerun`` binary in the wheel) and stream to it;
@@ -68,6 +77,68 @@ VIEWS = ("orbit", *CAMERAS, *FIXED_CAMERAS)
 #: the AWA setpoint line is re-logged at its current value this often [s of race time] (between its
 #: changes), so that it reaches the present in the live view (the replay draws it to the race's end)
 SETPOINT_EVERY_S = 5.0
+#: the plot series of every boat (``race/plots/{q}/{b}``)
+PLOTS = ("speed", "heel", "rudder", "reef", "flat", "twist", "awa", "tws", "twd", "vmg", "sheet")
+
+
+class _Batch:
+    """One component batch already in Arrow form, as ``rec.log(path, [batches])`` takes it (the SDK's
+    ``DescribedComponentBatch`` protocol: ``component_descriptor()`` and ``as_arrow_array()``)."""
+
+    __slots__ = ("_descriptor", "_array")
+
+    def __init__(self, descriptor, array):
+        self._descriptor = descriptor
+        self._array = array
+
+    def component_descriptor(self):
+        return self._descriptor
+
+    def as_arrow_array(self):
+        return self._array
+
+
+def _fleet(archetype) -> list[tuple]:
+    """``[(descriptor, pyarrow array (N,))]`` of an archetype built with every boat's values at once:
+    the SDK's own encoding (dtype, float32 rounding), done once per step for the whole fleet."""
+    return [(c.component_descriptor(), c.as_arrow_array()) for c in archetype.as_component_batches()]
+
+
+def _row(fleet: list[tuple], i: int) -> dict:
+    """Boat ``i``'s components of :func:`_fleet`'s output: ``{descriptor: 1-row slice}`` (zero-copy)."""
+    return {d: a.slice(i, 1) for d, a in fleet}
+
+
+def _scalars(v):
+    """Every boat's value of one plot series as one float64 Arrow array (``rr.Scalars``' encoding)."""
+    return _fleet(rr.Scalars(np.asarray(v, float)))[0][1]
+
+
+#: send prebuilt rows through the SDK's native call (``rr.bindings.log_arrow_msg``, what ``rr.log``
+#: ends with); False: through ``rr.log`` (tests run both)
+NATIVE_SEND = True
+
+
+def _sender(rec):
+    """``send(path, {descriptor: pyarrow array})``: one temporal row of prebuilt components on ``rec``
+    at its current times (``set_time``), as ``rec.log(path, archetype)`` would log it.
+
+    With :data:`NATIVE_SEND` the row goes straight to ``rr.bindings.log_arrow_msg`` (typed in the
+    SDK's stubs; rerun-sdk is pinned): ``rr.log``'s own last call, without its per-call Python
+    (argument checks, descriptor gathering, the error-catching wrapper), about a third of the
+    calling thread's time per row. Data errors then raise instead of warning; the components are
+    the SDK's own encodings (:func:`_fleet`), so there are none to expect.
+    """
+    native = getattr(getattr(rr, "bindings", None), "log_arrow_msg", None) if NATIVE_SEND else None
+    if native is None:
+        def send(path: str, comps: dict) -> None:
+            rec.log(path, [_Batch(d, a) for d, a in comps.items()])
+        return send
+    handle = rec.to_native()
+
+    def send(path: str, comps: dict) -> None:
+        native(path, components=comps, static_=False, recording=handle)
+    return send
 
 
 class LiveStream:
@@ -134,9 +205,15 @@ class LiveStream:
         self.rec.send_recording_name(f"{scenario.name} (seed {scenario.seed}, live)")
         self._statics()
         self._prev = None
-        self._trim: dict = {}
         self.rows = 0
         nb = len(self.names)
+        # the per-boat paths, built once (log_step's loop only indexes them)
+        self._base = [f"race/boats/{b}" for b in self.names]
+        self._plot_paths = {q: [f"race/plots/{q}/{b}" for b in self.names] for q in PLOTS}
+        self._target_paths = [f"race/plots/speed/{b}/target" for b in self.names]
+        self._scalars_desc = _fleet(rr.Scalars(0.0))[0][0]
+        self._send = _sender(self.rec)
+        self._trim = {q: np.full(nb, np.nan) for q in ("reef", "flat", "twist")}   # last logged [boat]
         self._mh = np.array([self._pivots[b]["mh"] for b in self.names])
         # boats grouped by yacht: the polar and the laylines are computed once per yacht and step
         groups: dict = {}
@@ -144,7 +221,10 @@ class LiveStream:
             groups.setdefault(b.yacht, (b, []))[1].append(i)
         self._groups = [(spec, np.array(idx)) for spec, idx in groups.values()]
         self._leg = np.zeros(nb, dtype=int)            # each boat's leg (the race's 'mark' events)
-        self._lay: dict = {}                           # (boat, side) -> the last logged layline transform
+        self._lay_where = np.full((nb, 3), np.nan)     # the last logged layline target x, y and length
+        self._lay_ang = np.full((nb, 2), np.nan)        # ... and angles (starboard, port)
+        self._lay_paths = [(f"race/boats/{b}/laylines/starboard", f"race/boats/{b}/laylines/port")
+                           for b in self.names]
         self._pivoted: set = set()                     # parts whose pivot (translation) has been logged
         self._sp: list = [None] * nb                   # current AWA setpoint [rad] (None: not started)
         self._sp_t = np.zeros(nb)                      # when it was last logged [s]
@@ -174,7 +254,7 @@ class LiveStream:
             rec.log(f"{base}/yacht", rr.Points3D([(0.0, 0.0, g["mh"] * 1.1)], labels=[b.name], colors=[color],
                                                  radii=[0.01], show_labels=True), static=True)
             rec.log(f"{base}/track", rr.LineStrips3D.from_fields(colors=[color], radii=[0.4]), static=True)
-            for q in ("speed", "heel", "rudder", "reef", "flat", "twist", "awa", "tws", "twd", "vmg", "sheet"):
+            for q in PLOTS:
                 rec.log(f"race/plots/{q}/{b.name}", rr.SeriesLines(colors=[color], names=[b.name], widths=[1.5]),
                         static=True)
             # the replay's statics of the wind arrow, the laylines and the two reference lines
@@ -247,34 +327,55 @@ class LiveStream:
             if start_sp:                  # awa_ref signed by the starting tack (rerun_rec._send_race)
                 self._sp = [float(b.crew.awa_ref) * (1.0 if twa[i] >= 0 else -1.0)
                             for i, b in enumerate(self.scenario.boats)]
-        for i, b in enumerate(self.names):
-            s = x[i]
-            if not finite[i]:
-                continue
-            base = f"race/boats/{b}"
-            rec.log(f"{base}/yacht", rr.Transform3D(translation=pos[i], quaternion=q_pose[i]))
-            rec.log(f"{base}/follow", rr.Transform3D(translation=pos[i], quaternion=q_follow[i]))
+        # Each quantity is encoded to Arrow once for the whole fleet (the SDK's own encoders: the same
+        # descriptors, dtypes and float32 rounding as one archetype per boat and call); each boat's row
+        # is a zero-copy slice of it, sent by self._send (see _sender). Per boat and step that leaves
+        # ~20 sends of prebuilt components instead of ~20 archetypes built, converted and logged.
+        send = self._send
+        tr = _fleet(rr.Transform3D.from_fields(translation=pos))
+        pose, follow = (tr + _fleet(rr.Transform3D.from_fields(quaternion=q)) for q in (q_pose, q_follow))
+        rudder_q = _fleet(rr.Transform3D.from_fields(quaternion=q_rudder))
+        series = [(self._plot_paths["speed"], x[:, S.U] / KNOT), (self._plot_paths["heel"], np.degrees(x[:, S.PHI])),
+                  (self._plot_paths["rudder"], np.degrees(delta))]
+        track = None
+        if self._prev is not None:
+            ok_prev = np.isfinite(self._prev).all(1)
+            p0 = np.stack([self._prev[:, S.X], self._prev[:, S.Y], np.zeros(n)], 1)
+            track = _fleet(rr.LineStrips3D(np.stack([p0, pos], 1)))
+        trims = []
+        for q in ("reef", "flat", "twist"):               # slow: logged when they change
+            v = np.asarray(controls[q], float)
+            last = self._trim[q]
+            changed = finite & ~(v == last)                # NaN never equals: logged (as before)
+            if changed.any():
+                last[changed] = v[changed]
+                trims.append((self._plot_paths[q], _scalars(v), changed))
+        if wind is not None:
+            sheet_q = _fleet(rr.Transform3D.from_fields(quaternion=q_sheet))
+            series += [(self._plot_paths[q], v) for q, v in rows.items()]
+            series.append((self._target_paths, target))
+            arrow_b = _fleet(rr.Transform3D.from_fields(translation=arrow[0], quaternion=arrow[1], scale=arrow[2]))
+            self._log_laylines(lay_o, lay_a, lay_len, finite)
+        dS = self._scalars_desc
+        series = [(paths, _scalars(v)) for paths, v in series]
+        for i in np.flatnonzero(finite).tolist():
+            b = self.names[i]
+            base = self._base[i]
+            send(base + "/yacht", _row(pose, i))
+            send(base + "/follow", _row(follow, i))
             g = self._pivots[b]
-            self._turn(f"{base}/yacht/rudder", g["rudder_pivot"], q_rudder[i])
-            if self._prev is not None and np.all(np.isfinite(self._prev[i])):
-                p0 = np.array([self._prev[i][S.X], self._prev[i][S.Y], 0.0])
-                rec.log(f"{base}/track", rr.LineStrips3D([[p0, pos[i]]]))
-            rec.log(f"race/plots/speed/{b}", rr.Scalars(float(s[S.U]) / KNOT))
-            rec.log(f"race/plots/heel/{b}", rr.Scalars(math.degrees(float(s[S.PHI]))))
-            rec.log(f"race/plots/rudder/{b}", rr.Scalars(math.degrees(float(delta[i]))))
-            for q in ("reef", "flat", "twist"):           # slow: logged when they change
-                v = float(controls[q][i])
-                if self._trim.get((b, q)) != v:
-                    self._trim[(b, q)] = v
-                    rec.log(f"race/plots/{q}/{b}", rr.Scalars(v))
+            self._turn_row(base + "/yacht/rudder", g["rudder_pivot"], q_rudder[i], rudder_q, i)
+            if track is not None and ok_prev[i]:
+                send(base + "/track", _row(track, i))
+            for paths, arr in series:
+                send(paths[i], {dS: arr.slice(i, 1)})
+            for paths, arr, changed in trims:
+                if changed[i]:
+                    send(paths[i], {dS: arr.slice(i, 1)})
             if wind is not None:
-                self._log_sails(b, g, q_sheet[i])
-                for q, v in rows.items():
-                    rec.log(f"race/plots/{q}/{b}", rr.Scalars(float(v[i])))
-                rec.log(f"{base}/wind", rr.Transform3D(translation=arrow[0][i], quaternion=arrow[1][i],
-                                                       scale=arrow[2][i]))
-                rec.log(f"race/plots/speed/{b}/target", rr.Scalars(float(target[i])))
-                self._log_laylines(b, lay_o[i], lay_a[i], float(lay_len[i]))
+                for sail in ("main", "jib"):
+                    self._turn_row(f"{base}/yacht/{sail}", g[f"{sail}_pivot"], q_sheet[i], sheet_q, i)
+                send(base + "/wind", _row(arrow_b, i))
             elif b == self.human and obs is not None:
                 o = getattr(obs, "obs", obs)
                 beta_h = -min(max(o.awa / 2.0, -SHEET_LIMIT), SHEET_LIMIT)
@@ -315,23 +416,38 @@ class LiveStream:
         for sail in ("main", "jib"):
             self._turn(f"race/boats/{b}/yacht/{sail}", g[f"{sail}_pivot"], quat)
 
-    def _log_laylines(self, b: str, origin, ang, length: float) -> None:
-        """One boat's two layline transforms (rerun_rec._send_race), logged only where they changed
-        (latest-at keeps the rest): the whole transform when the target or the length changes (a
-        new leg; upwind or not), else the rotation alone when the wind turned them."""
-        q = _quat_z(ang)
-        for j, side in enumerate(("starboard", "port")):
-            where = (float(origin[0]), float(origin[1]), length)
-            last = self._lay.get((b, side))
-            path = f"race/boats/{b}/laylines/{side}"
-            if last is None or last[0] != where:
-                self.rec.log(path, rr.Transform3D(translation=origin, quaternion=q[j],
-                                                  scale=(max(length, 1e-3), 1.0, 1.0)))
-            elif last[1] != float(ang[j]):
-                self.rec.log(path, rr.Transform3D.from_fields(quaternion=q[j]))
-            else:
-                continue
-            self._lay[(b, side)] = (where, float(ang[j]))
+    def _turn_row(self, path: str, pivot, quat, fleet_q, i: int) -> None:
+        """:meth:`_turn` with the rotation as boat ``i``'s row of the fleet's encoded quaternions
+        ``fleet_q`` (:func:`_fleet`); ``quat`` (4,) for the first, whole transform."""
+        if path in self._pivoted:
+            self._send(path, _row(fleet_q, i))
+        else:
+            self._pivoted.add(path)
+            self.rec.log(path, rr.Transform3D(translation=pivot, quaternion=quat))
+
+    def _log_laylines(self, origin, ang, length, finite) -> None:
+        """Every boat's two layline transforms (rerun_rec._send_race), logged only where they changed
+        (latest-at keeps the rest): the whole transform when the target or the length changes (a new
+        leg; upwind or not), else the rotation alone (a prebuilt row) when the wind turned them.
+        ``origin`` (n, 3), ``ang`` (n, 2) [rad], ``length`` (n,); boats not ``finite`` get none and
+        keep their last logged values. NaN equals nothing, so a NaN value is logged every step."""
+        q = _quat_z(ang)                                  # (n, 2, 4)
+        where = np.stack([origin[:, 0], origin[:, 1], length], 1)
+        full = finite & ~(where == self._lay_where).all(1)
+        turned = (finite & ~full)[:, None] & ~(ang == self._lay_ang)
+        self._lay_where[full] = where[full]
+        self._lay_ang[full] = ang[full]
+        self._lay_ang[turned] = ang[turned]
+        for i in np.flatnonzero(full).tolist():
+            scale = (max(float(length[i]), 1e-3), 1.0, 1.0)
+            for j in (0, 1):
+                self.rec.log(self._lay_paths[i][j],
+                             rr.Transform3D(translation=origin[i], quaternion=q[i, j], scale=scale))
+        for j in (0, 1):
+            if turned[:, j].any():
+                rot = _fleet(rr.Transform3D.from_fields(quaternion=q[:, j]))
+                for i in np.flatnonzero(turned[:, j]).tolist():
+                    self._send(self._lay_paths[i][j], _row(rot, i))
 
     def _log_setpoints(self, t: float, step: int, events, first: bool, dt: float, ok) -> None:
         """The AWA setpoint lines: the replay's step series (rerun_rec._setpoints on this step's events:
