@@ -366,8 +366,9 @@ def test_avoid_events_name_a_boat_that_was_not_keeping_clear(fleet20):
         assert avoid                   # boats converging from the gun: some right-of-way boats must avoid
 
 
-def _detect_two(x, *, duck_state=(0, 0), pref=(math.nan, math.nan)):
-    """_detect on constructed boats (wind from the north, 25 m boats): (code, part, vals)."""
+def _detect_two(x, *, duck_state=(0, 0), pref=(math.nan, math.nan), before=None):
+    """_detect on constructed boats (wind from the north, 25 m boats): (code, part, vals). ``before``:
+    the (code, part, vals) of a previous detection, which _detect reads for its memory."""
     from racelab.sim.interact import _detect
     n = x.shape[0]
     twd = np.zeros(n)
@@ -375,6 +376,8 @@ def _detect_two(x, *, duck_state=(0, 0), pref=(math.nan, math.nan)):
     race, active, bl = np.zeros(n, np.int64), np.ones(n, np.bool_), np.full(n, 25.0)
     par = Interactions(InteractionParams(), race, bl, np.full(n, 32.0))._par
     code, part, vals = np.zeros(n, np.int64), np.full(n, -1, np.int64), np.zeros((n, K.NIV))
+    if before is not None:
+        code[:], part[:], vals[:] = before
     _detect(x, twd, awa, race, active, bl, np.asarray(duck_state, np.int64), np.asarray(pref, float),
             np.zeros(n, np.bool_), np.zeros(n), np.full(n, -1, np.int64), par, code, part, vals)
     return code, part, vals
@@ -420,3 +423,25 @@ def test_a_duck_lasts_while_the_course_it_returns_to_would_meet_the_other_boat()
     _, dcpa = closest_approach(x[0, 0], x[0, 1], 4.0 * math.sin(aim), 4.0 * math.cos(aim),
                                x[1, 0], x[1, 1], 4.0 * math.sin(x[1, 2]), 4.0 * math.cos(x[1, 2]))
     assert dcpa >= (1.0 + p.duck_clearance) * p.clearance * 25.0 - 1e-6
+
+
+def test_a_boat_keeping_clear_on_the_same_tack_goes_on_keeping_clear():
+    """Two boats on starboard abeam, 1.2 lengths apart: by RRS 11 the windward boat (0) keeps clear. But
+    when boat 1 is already ducking to keep clear of boat 0 (its partner at the last detection), it goes on
+    doing so: the roles do not flip with the geometry, so the two do not take turns ducking each other."""
+    x = np.zeros((2, 8))
+    psi = -math.pi / 4                                     # NW, close-hauled on starboard
+    left = np.array([-math.cos(psi), math.sin(psi)])       # to port: to leeward on starboard
+    x[:, 2], x[:, 4] = psi, 4.0
+    x[1, :2] = 30.0 * left                                 # boat 1 abeam to leeward of boat 0
+    code, part, _ = _detect_two(x)
+    assert code[0] == K.IA_GIVE_WAY and part[0] == 1 and code[1] == K.IA_STAND_ON   # RRS 11
+    vals = np.zeros((2, K.NIV))
+    vals[1, K.IV_AIM] = psi - 0.3
+    before = (np.array([K.IA_STAND_ON, K.IA_GIVE_WAY]), np.array([1, 0]), vals)
+    code, part, _ = _detect_two(x, duck_state=(0, K.N_DUCK), pref=(math.nan, psi), before=before)
+    assert code[1] == K.IA_GIVE_WAY and part[1] == 0 and code[0] == K.IA_STAND_ON
+    # an RRS 14 avoidance is not a role: the same memory marked IV_AVOID gives the rules' answer
+    vals[1, K.IV_AVOID] = 1.0
+    code, part, _ = _detect_two(x, duck_state=(0, K.N_DUCK), pref=(math.nan, psi), before=before)
+    assert code[0] == K.IA_GIVE_WAY and part[0] == 1

@@ -609,9 +609,12 @@ def _detect_nb(x, twd, awa, race, active, bl, duck_state, pref, tacking, fmax, s
     av_x = np.zeros(n, dtype=np.bool_)          # ... from a crossing (else same tack)
     # a ducking boat's aim of the previous detection (these arrays carry it from call to call)
     prev = np.full(n, np.nan)
+    keeping = np.full(n, -1, dtype=np.int64)     # the boat a ducking boat was keeping clear of (not RRS 14)
     for i in range(n):
         if duck_state[i] == K.N_DUCK and code[i] == K.IA_GIVE_WAY:
             prev[i] = vals[i, K.IV_AIM]
+            if vals[i, K.IV_AVOID] == 0.0:
+                keeping[i] = part[i]
     for i in range(n):
         code[i] = K.IA_NONE
         part[i] = -1
@@ -734,6 +737,11 @@ def _detect_nb(x, twd, awa, race, active, bl, duck_state, pref, tacking, fmax, s
                 sd = 0
                 if tacking[i] or tacking[j]:
                     k, o = (j, i) if tacking[i] else (i, j)
+                elif keeping[i] == j or keeping[j] == i:
+                    # a boat keeping clear of the other already goes on doing so: the roles do not flip as
+                    # the pair's geometry changes (overlapped <-> clear astern, the windward side), so the
+                    # two do not take turns ducking each other
+                    k, o = (i, j) if keeping[i] == j else (j, i)
                 elif abs(along) < lb:                       # overlapped: windward keeps clear (RRS 11) by luffing
                     if abs(lee) < 0.25 * lb:                # bow to stern on one line: a fixed choice (no ping-pong)
                         k, o = j, i
