@@ -445,3 +445,22 @@ def test_a_boat_keeping_clear_on_the_same_tack_goes_on_keeping_clear():
     vals[1, K.IV_AVOID] = 1.0
     code, part, _ = _detect_two(x, duck_state=(0, K.N_DUCK), pref=(math.nan, psi), before=before)
     assert code[0] == K.IA_GIVE_WAY and part[0] == 1
+
+
+def test_a_port_gybe_boat_on_a_run_keeps_clear_by_gybing_away():
+    """Two boats running, converging: the port-gybe boat (TWA -170 deg) has a starboard boat (TWA 170 deg)
+    on its windward side. Luffing turns it towards that boat and bearing away stops at the gybe, so it
+    keeps clear by gybing away (its new course on starboard), which passes wider than the deepest course
+    short of the gybe."""
+    x = np.zeros((2, 8))
+    x[0, [2, 4]] = math.radians(170.0), 3.0
+    x[1, [0, 1, 2, 4]] = 40.0, 20.0, math.radians(190.0), 3.0
+    code, part, vals = _detect_two(x)
+    assert code[0] == K.IA_GIVE_WAY and part[0] == 1 and vals[0, K.IV_AVOID] == 0.0
+    aim = vals[0, K.IV_AIM]
+    assert np.mod(0.0 - aim + math.pi, 2 * math.pi) - math.pi > 0.0          # on starboard: gybed
+
+    def cpa(h):
+        return closest_approach(x[0, 0], x[0, 1], 3.0 * math.sin(h), 3.0 * math.cos(h),
+                                x[1, 0], x[1, 1], 3.0 * math.sin(x[1, 2]), 3.0 * math.cos(x[1, 2]))[1]
+    assert cpa(aim) > cpa(math.radians(175.0))

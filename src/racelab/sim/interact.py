@@ -187,6 +187,11 @@ SWEEP_AFTER = 6
 SWEEP_RANGE = 2.5
 #: average yaw rate of a course change, for the sweep test [rad/s] (the helm's ducks: 10-20 deg/s)
 TURN_RATE = 12.0 * math.pi / 180.0
+#: a boat running deeper than this |TWA| [rad] may keep clear by gybing: its course search goes on past
+#: dead downwind by RUN_GYBE_PAST (a port-gybe boat converging with a starboard boat has no other escape:
+#: luffing turns it towards the other boat, and bearing away stops at the gybe)
+RUN_GYBE_TWA = 150.0 * math.pi / 180.0
+RUN_GYBE_PAST = 25.0 * math.pi / 180.0
 
 
 @njit(error_model="numpy")
@@ -302,8 +307,9 @@ def _search_turn(k, step_a, lo, lim):
 @njit(error_model="numpy")
 def _vo_joint(x, p, qs, cds, sides, m, twd, ve, vn, sp, max_duck, bl, prev, h0):
     """The smallest course change of p (2 deg steps, alternating away from and towards the wind), between
-    close-hauled (|TWA| 40 deg) and |TWA| max_duck, whose straight track at speed sp passes each of the m
-    boats qs[:m] (moving on) at >= its clearance cds[k]; else the turn with the largest worst-case ratio
+    close-hauled (|TWA| 40 deg) and |TWA| max_duck (further off the wind; on a run past a gybe), whose
+    straight track at speed sp passes each of the m boats qs[:m] (moving on) at >= its clearance cds[k];
+    else the turn with the largest worst-case ratio
     (CPA / clearance). A signed turn [rad] from the heading ``h0`` (+ = away from the wind on port,
     clockwise): a velocity-obstacle search. ``h0`` is the course p prefers: its present heading, or for a
     ducking boat the course it comes back to (:func:`racelab.crew.fleet_kernels.duck_resume`), so that a
@@ -326,8 +332,11 @@ def _vo_joint(x, p, qs, cds, sides, m, twd, ve, vn, sp, max_duck, bl, prev, h0):
     keeps the hulls farthest apart in it."""
     side = 1.0 if ((twd[p] - h0 + math.pi) % (2.0 * math.pi) - math.pi) < 0.0 else -1.0
     twa_p = abs((twd[p] - h0 + math.pi) % (2.0 * math.pi) - math.pi)
-    # a boat already off the wind (overstood, sailing back to the line) may bear away further, short of a gybe
+    # a boat already off the wind (overstood, sailing back to the line) may bear away further, short of a
+    # gybe; a boat on a run (|TWA| > RUN_GYBE_TWA) may keep clear by gybing away, up to RUN_GYBE_PAST beyond
     far = max_duck if twa_p < max_duck else min(twa_p + 0.25 * math.pi, 175.0 * math.pi / 180.0)
+    if twa_p > RUN_GYBE_TWA:
+        far = math.pi + RUN_GYBE_PAST
     lim = (side * (twd[p] - h0) + far + math.pi) % (2.0 * math.pi) - math.pi
     lo = min((side * (twd[p] - h0) + 40.0 * math.pi / 180.0 + math.pi) % (2.0 * math.pi) - math.pi, 0.0)
     luff_only = False
