@@ -366,9 +366,10 @@ def test_avoid_events_name_a_boat_that_was_not_keeping_clear(fleet20):
         assert avoid                   # boats converging from the gun: some right-of-way boats must avoid
 
 
-def _detect_two(x, *, duck_state=(0, 0), pref=(math.nan, math.nan), before=None):
+def _detect_two(x, *, duck_state=(0, 0), pref=(math.nan, math.nan), before=None, tacking=(False, False)):
     """_detect on constructed boats (wind from the north, 25 m boats): (code, part, vals). ``before``:
-    the (code, part, vals) of a previous detection, which _detect reads for its memory."""
+    the (code, part, vals) of a previous detection, which _detect reads for its memory; ``tacking``:
+    which boats are in a tack."""
     from racelab.sim.interact import _detect
     n = x.shape[0]
     twd = np.zeros(n)
@@ -379,7 +380,7 @@ def _detect_two(x, *, duck_state=(0, 0), pref=(math.nan, math.nan), before=None)
     if before is not None:
         code[:], part[:], vals[:] = before
     _detect(x, twd, awa, race, active, bl, np.asarray(duck_state, np.int64), np.asarray(pref, float),
-            np.zeros(n, np.bool_), np.zeros(n), np.full(n, -1, np.int64), par, code, part, vals)
+            np.asarray(tacking, np.bool_), np.zeros(n), np.full(n, -1, np.int64), par, code, part, vals)
     return code, part, vals
 
 
@@ -464,3 +465,30 @@ def test_a_port_gybe_boat_on_a_run_keeps_clear_by_gybing_away():
         return closest_approach(x[0, 0], x[0, 1], 3.0 * math.sin(h), 3.0 * math.cos(h),
                                 x[1, 0], x[1, 1], 3.0 * math.sin(x[1, 2]), 3.0 * math.cos(x[1, 2]))[1]
     assert cpa(aim) > cpa(math.radians(175.0))
+
+
+def test_a_boat_near_a_tacking_boat_clears_both_its_new_tack_and_its_present_track():
+    """Boat 0 is in a tack, head to wind at 2 m/s, turning onto starboard (as a slow tack from a reach
+    lingers); boat 1 on starboard at 3.5 m/s, 40 m to its east, would cross its present track 0.2 m off in
+    12 s. Predicted only on its new tack, close-hauled to the north-west, boat 0 looked clear and boat 1
+    held on (the both-tacks-70m contact of benchmarks/fleet_collisions.py). Now boat 1 keeps clear, on a
+    course that passes both the tacking boat's new tack and its present track; the mirror image on the
+    other tack gives the mirrored answer."""
+    def run(sgn):
+        x = np.zeros((2, 8))
+        x[0, [2, 4, 7]] = 0.0, 2.0, -0.15 * sgn
+        x[1, [0, 1, 2, 4]] = 40.0 * sgn, 10.0, sgn * math.radians(290.0), 3.5
+        code, part, vals = _detect_two(x, tacking=(True, False))
+        return x, code, part, vals
+
+    x, code, part, vals = run(1.0)
+    assert code[1] == K.IA_GIVE_WAY and part[1] == 0
+    aim = vals[1, K.IV_AIM]
+    h_new = -math.radians(45.0)                 # the new tack, close-hauled (BEAT_TWA)
+    for vx0, vy0 in ((0.0, 2.0), (2.0 * math.sin(h_new), 2.0 * math.cos(h_new))):
+        _, d_on = closest_approach(x[1, 0], x[1, 1], 3.5 * math.sin(x[1, 2]), 3.5 * math.cos(x[1, 2]), 0, 0, vx0, vy0)
+        _, d_aim = closest_approach(x[1, 0], x[1, 1], 3.5 * math.sin(aim), 3.5 * math.cos(aim), 0, 0, vx0, vy0)
+        assert d_aim > 0.75 * 25.0 and d_aim > d_on
+    _, code_m, part_m, vals_m = run(-1.0)
+    assert code_m[1] == K.IA_GIVE_WAY and part_m[1] == 0
+    assert abs(np.mod(vals_m[1, K.IV_AIM] + aim + math.pi, 2 * math.pi) - math.pi) < 1e-9

@@ -294,6 +294,18 @@ def _clear_ratio(x, p, q, vx, vy, ve, vn, cd):
 
 
 @njit(error_model="numpy")
+def _clear_ratio2(x, p, q, vx, vy, ve, vn, va, vb, cd):
+    """:func:`_clear_ratio` against both of q's predicted velocities, (ve, vn) and (va, vb), the smaller:
+    they differ only for a boat in a tack, predicted on its new tack (ve, vn) and on its present track
+    (va, vb): which of the two it sails in the next seconds depends on how the tack goes (a slow tack
+    from a reach lingers head to wind, moving on its present course)."""
+    r = _clear_ratio(x, p, q, vx, vy, ve, vn, cd)
+    if va[q] != ve[q] or vb[q] != vn[q]:
+        r = min(r, _clear_ratio(x, p, q, vx, vy, va, vb, cd))
+    return r
+
+
+@njit(error_model="numpy")
 def _search_turn(k, step_a, lo, lim):
     """The k-th turn of the avoidance search (0, +a, -a, +2a, -2a, ...: alternating away from and towards
     the wind) and where it lies: 0 inside [lo, lim], -1 outside (skip it), +1 outside on both sides
@@ -305,11 +317,11 @@ def _search_turn(k, step_a, lo, lim):
 
 
 @njit(error_model="numpy")
-def _vo_joint(x, p, qs, cds, sides, m, twd, ve, vn, sp, max_duck, bl, prev, h0):
+def _vo_joint(x, p, qs, cds, sides, m, twd, ve, vn, va, vb, sp, max_duck, bl, prev, h0):
     """The smallest course change of p (2 deg steps, alternating away from and towards the wind), between
     close-hauled (|TWA| 40 deg) and |TWA| max_duck (further off the wind; on a run past a gybe), whose
-    straight track at speed sp passes each of the m boats qs[:m] (moving on) at >= its clearance cds[k];
-    else the turn with the largest worst-case ratio
+    straight track at speed sp passes each of the m boats qs[:m] (moving on, at (ve, vn) and at (va, vb):
+    :func:`_clear_ratio2`) at >= its clearance cds[k]; else the turn with the largest worst-case ratio
     (CPA / clearance). A signed turn [rad] from the heading ``h0`` (+ = away from the wind on port,
     clockwise): a velocity-obstacle search. ``h0`` is the course p prefers: its present heading, or for a
     ducking boat the course it comes back to (:func:`racelab.crew.fleet_kernels.duck_resume`), so that a
@@ -373,7 +385,7 @@ def _vo_joint(x, p, qs, cds, sides, m, twd, ve, vn, sp, max_duck, bl, prev, h0):
             if keep and _pass_side(x, p, q, vx, vy, ve, vn) != pside[c]:
                 ok = False
                 break
-            if _clear_ratio(x, p, q, vx, vy, ve, vn, cds[c]) < 1.0:
+            if _clear_ratio2(x, p, q, vx, vy, ve, vn, va, vb, cds[c]) < 1.0:
                 ok = False
                 break
         if not ok:
@@ -406,7 +418,7 @@ def _vo_joint(x, p, qs, cds, sides, m, twd, ve, vn, sp, max_duck, bl, prev, h0):
             q = qs[c]
             if keep and _pass_side(x, p, q, vx, vy, ve, vn) != pside[c]:
                 same = False
-            r = _clear_ratio(x, p, q, vx, vy, ve, vn, cds[c])
+            r = _clear_ratio2(x, p, q, vx, vy, ve, vn, va, vb, cds[c])
             if r < worst:
                 worst = r
         ok_side = not ((luff_only and a_try > 0.0) or (bear_only and a_try < 0.0))
@@ -529,23 +541,24 @@ def _tack_blocks_parallel(x, twd, active, tacking, bl, duck_state, twa_a, spd, v
 
 
 @njit(error_model="numpy")
-def _aim(x, p, cq, cd, cs, nc, twd, ve, vn, max_duck, bl, prev, pref, vals):
+def _aim(x, p, cq, cd, cs, nc, twd, ve, vn, va, vb, max_duck, bl, prev, pref, vals):
     sp = math.hypot(ve[p], vn[p])
     h0 = pref[p] if pref[p] == pref[p] else x[p, 2]
-    vals[p, K.IV_AIM] = h0 + _vo_joint(x, p, cq[p], cd[p], cs[p], nc[p], twd, ve, vn, sp, max_duck, bl, prev[p], h0)
+    vals[p, K.IV_AIM] = h0 + _vo_joint(x, p, cq[p], cd[p], cs[p], nc[p], twd, ve, vn, va, vb, sp, max_duck, bl,
+                                       prev[p], h0)
 
 
 @njit(error_model="numpy")
-def _aims(x, give, cq, cd, cs, nc, twd, ve, vn, max_duck, bl, prev, pref, vals):
+def _aims(x, give, cq, cd, cs, nc, twd, ve, vn, va, vb, max_duck, bl, prev, pref, vals):
     """The give-way boats' courses (:func:`_vo_joint`), one boat's row each."""
     for k in range(give.size):
-        _aim(x, give[k], cq, cd, cs, nc, twd, ve, vn, max_duck, bl, prev, pref, vals)
+        _aim(x, give[k], cq, cd, cs, nc, twd, ve, vn, va, vb, max_duck, bl, prev, pref, vals)
 
 
 @njit(error_model="numpy", parallel=True)
-def _aims_parallel(x, give, cq, cd, cs, nc, twd, ve, vn, max_duck, bl, prev, pref, vals):
+def _aims_parallel(x, give, cq, cd, cs, nc, twd, ve, vn, va, vb, max_duck, bl, prev, pref, vals):
     for k in prange(give.size):
-        _aim(x, give[k], cq, cd, cs, nc, twd, ve, vn, max_duck, bl, prev, pref, vals)
+        _aim(x, give[k], cq, cd, cs, nc, twd, ve, vn, va, vb, max_duck, bl, prev, pref, vals)
 
 
 @njit(error_model="numpy")
@@ -595,6 +608,7 @@ def _detect_nb(x, twd, awa, race, active, bl, duck_state, pref, tacking, fmax, s
         par[0], par[1], par[2], par[3], par[4], par[5], par[6], par[7], par[8], par[9])
     n = x.shape[0]
     ve, vn = _earth_velocity(x)
+    va, vb = ve.copy(), vn.copy()               # the present velocities (ve, vn: predicted, see below)
     twa_a = np.empty(n)
     spd = np.empty(n)
     for i in range(n):
@@ -724,6 +738,11 @@ def _detect_nb(x, twd, awa, race, active, bl, duck_state, pref, tacking, fmax, s
                     continue
                 close = rx * rx + ry * ry < (1.5 * lb) ** 2      # already too close: separate, whatever t*
                 ts, ds = _cpa(rx, ry, ve[j] - ve[i], vn[j] - vn[i])
+                if tacking[i] or tacking[j]:
+                    # the tacking boat on its present track too (_clear_ratio2): the nearer closest approach
+                    ts_a, ds_a = _cpa(rx, ry, va[j] - va[i], vb[j] - vb[i])
+                    if ts_a > 0.0 and (ts <= 0.0 or ds_a < ds):
+                        ts, ds = ts_a, ds_a
                 ducking = duck_state[i] == K.N_DUCK or duck_state[j] == K.N_DUCK
                 # a ducking boat tested again back on its course (pref): it keeps clear until that is clear
                 vix, viy, hi = _pref_velocity(x, i, pref, spd, ve, vn)
@@ -794,9 +813,9 @@ def _detect_nb(x, twd, awa, race, active, bl, duck_state, pref, tacking, fmax, s
             give[n_give] = p
             n_give += 1
     if parallel and n_give > 1:
-        _aims_parallel(x, give[:n_give], cq, cd, cs, nc, twd, ve, vn, max_duck, bl, prev, pref, vals)
+        _aims_parallel(x, give[:n_give], cq, cd, cs, nc, twd, ve, vn, va, vb, max_duck, bl, prev, pref, vals)
     else:
-        _aims(x, give[:n_give], cq, cd, cs, nc, twd, ve, vn, max_duck, bl, prev, pref, vals)
+        _aims(x, give[:n_give], cq, cd, cs, nc, twd, ve, vn, va, vb, max_duck, bl, prev, pref, vals)
     # ---- RRS 14: a boat whose give-way boat is about to hit it (closest approach under D_LAST lengths
     # within T_LAST s) keeps clear too (IV_AVOID: recorded as its 'avoid'), by the same search against the
     # give-way boats' new courses; in a crossing to the other side: luffing when the give-way boat bears away to
@@ -807,10 +826,12 @@ def _detect_nb(x, twd, awa, race, active, bl, duck_state, pref, tacking, fmax, s
             have_avoid = True
     if have_avoid:
         ve2, vn2 = ve.copy(), vn.copy()
+        va2, vb2 = va.copy(), vb.copy()
         for p in range(n):
             if nc[p] > 0 and not avoid[p]:
                 sp = math.hypot(ve[p], vn[p])
                 ve2[p], vn2[p] = sp * math.sin(vals[p, K.IV_AIM]), sp * math.cos(vals[p, K.IV_AIM])
+                va2[p], vb2[p] = ve2[p], vn2[p]
         for q in range(n):
             if not avoid[q]:
                 continue
@@ -832,8 +853,8 @@ def _detect_nb(x, twd, awa, race, active, bl, duck_state, pref, tacking, fmax, s
             vals[q, K.IV_AVOID] = 1.0
             sp = math.hypot(ve[q], vn[q])
             h0 = pref[q] if pref[q] == pref[q] else x[q, 2]
-            vals[q, K.IV_AIM] = h0 + _vo_joint(x, q, cq[q], cd[q], cs[q], nc[q], twd, ve2, vn2, sp, max_duck, bl,
-                                               prev[q], h0)
+            vals[q, K.IV_AIM] = h0 + _vo_joint(x, q, cq[q], cd[q], cs[q], nc[q], twd, ve2, vn2, va2, vb2, sp,
+                                               max_duck, bl, prev[q], h0)
     # ---- would a tack now create a conflict? (the heading mirrored across the wind, 70 % of the speed)
     if do_x:
         if parallel:
