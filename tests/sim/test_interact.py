@@ -492,3 +492,24 @@ def test_a_boat_near_a_tacking_boat_clears_both_its_new_tack_and_its_present_tra
     _, code_m, part_m, vals_m = run(-1.0)
     assert code_m[1] == K.IA_GIVE_WAY and part_m[1] == 0
     assert abs(np.mod(vals_m[1, K.IV_AIM] + aim + math.pi, 2 * math.pi) - math.pi) < 1e-9
+
+
+def test_two_boats_converging_slowly_keep_no_passing_side():
+    """Boat 0 runs on port (178 deg, 3.5 m/s), boat 1 on starboard 15 m abeam to its east, converging at
+    10 deg and slower (3.3 m/s): they close at 0.7 m/s, with no crossing to pass ahead or astern of. Boat 0
+    keeps clear; its memory (a previous aim of 178 deg) does not hold it to that aim's "passing side",
+    which flips as either boat turns: its course is the one it would choose afresh (gybing away)."""
+    x = np.zeros((2, 8))
+    x[0, [2, 4]] = math.radians(178.0), 3.5
+    x[1, [0, 2, 4]] = 15.0, math.radians(188.0), 3.3
+    code0, _, vals0 = _detect_two(x)
+    assert code0[0] == K.IA_GIVE_WAY
+    fresh = vals0[0, K.IV_AIM]
+    assert np.mod(0.0 - fresh + math.pi, 2 * math.pi) - math.pi > 0.0           # gybed away: on starboard
+    vals = np.zeros((2, K.NIV))
+    vals[0, K.IV_AIM] = math.radians(178.0)
+    before = (np.array([K.IA_GIVE_WAY, K.IA_STAND_ON]), np.array([1, 0]), vals)
+    code, part, vals1 = _detect_two(x, duck_state=(K.N_DUCK, 0), pref=(math.radians(178.0), math.nan),
+                                    before=before)
+    assert code[0] == K.IA_GIVE_WAY and part[0] == 1
+    assert vals1[0, K.IV_AIM] == fresh

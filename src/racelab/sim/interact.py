@@ -187,6 +187,11 @@ SWEEP_AFTER = 6
 SWEEP_RANGE = 2.5
 #: average yaw rate of a course change, for the sweep test [rad/s] (the helm's ducks: 10-20 deg/s)
 TURN_RATE = 12.0 * math.pi / 180.0
+#: the passing side (astern or ahead) is kept only for a pair closing faster than this [m/s] on p's previous
+#: aim: two boats converging at a small angle (running side by side on opposite gybes, 15 deg apart at
+#: 4 m/s: 1 m/s) have no crossing to keep a side of, and the side of a slow pass flips as either turns;
+#: kept, it held a boat turning towards the other boat to "cross ahead" of it
+SIDE_MIN_W = 1.5
 #: a boat running deeper than this |TWA| [rad] may keep clear by gybing: its course search goes on past
 #: dead downwind by RUN_GYBE_PAST (a port-gybe boat converging with a starboard boat has no other escape:
 #: luffing turns it towards the other boat, and bearing away stops at the gybe)
@@ -335,8 +340,8 @@ def _vo_joint(x, p, qs, cds, sides, m, twd, ve, vn, va, vb, sp, max_duck, bl, pr
       boat luffs, RRS 11), +1 only away from it (the stand-on boat of RRS 14 turns the other way from
       the give-way boat);
     * with ``prev`` (the heading aimed at in the previous step, NaN for none) p keeps passing every
-      boat on the side it chose then (astern or ahead): the search does not flip between a bear-away
-      and a luff as the geometry changes.
+      boat that it closes at >= SIDE_MIN_W on the side it chose then (astern or ahead): the search does
+      not flip between a bear-away and a luff as the geometry changes.
 
     Without a turn that clears under every constraint, the smallest that clears under fewer (dropping
     them from the last) wins; without any, the largest ratio, discounted by 0.7 for a turn to the
@@ -364,7 +369,10 @@ def _vo_joint(x, p, qs, cds, sides, m, twd, ve, vn, va, vb, sp, max_duck, bl, pr
     pside = np.zeros(m, dtype=np.int64)
     if keep:
         for c in range(m):
-            pside[c] = _pass_side(x, p, qs[c], sp * math.sin(prev), sp * math.cos(prev), ve, vn)
+            q = qs[c]
+            vx, vy = sp * math.sin(prev), sp * math.cos(prev)
+            if (ve[q] - vx) ** 2 + (vn[q] - vy) ** 2 >= SIDE_MIN_W * SIDE_MIN_W:
+                pside[c] = _pass_side(x, p, q, vx, vy, ve, vn)
     step_a = 2.0 * math.pi / 180.0
     # pass 1, the usual case: the first turn (in the search order) that clears under every constraint is
     # the answer; the hull sweep (the costly test) is evaluated only for turns that pass the others. The
@@ -382,7 +390,7 @@ def _vo_joint(x, p, qs, cds, sides, m, twd, ve, vn, va, vb, sp, max_duck, bl, pr
         ok = True
         for c in range(m):
             q = qs[c]
-            if keep and _pass_side(x, p, q, vx, vy, ve, vn) != pside[c]:
+            if pside[c] != 0 and _pass_side(x, p, q, vx, vy, ve, vn) != pside[c]:
                 ok = False
                 break
             if _clear_ratio2(x, p, q, vx, vy, ve, vn, va, vb, cds[c]) < 1.0:
@@ -416,7 +424,7 @@ def _vo_joint(x, p, qs, cds, sides, m, twd, ve, vn, va, vb, sp, max_duck, bl, pr
         same = True
         for c in range(m):
             q = qs[c]
-            if keep and _pass_side(x, p, q, vx, vy, ve, vn) != pside[c]:
+            if pside[c] != 0 and _pass_side(x, p, q, vx, vy, ve, vn) != pside[c]:
                 same = False
             r = _clear_ratio2(x, p, q, vx, vy, ve, vn, va, vb, cds[c])
             if r < worst:
@@ -842,7 +850,10 @@ def _detect_nb(x, twd, awa, race, active, bl, duck_state, pref, tacking, fmax, s
             k_new = nc[q] if nc[q] < MAXC else MAXC - 1
             cq[q, k_new] = p
             cd[q, k_new] = D_LAST * lb
-            cs[q, k_new] = 0 if not av_x[q] else (-1 if away_p > 1e-9 else (1 if away_p < -1e-9 else 0))
+            # (the other way only where the pair crosses: closing at >= SIDE_MIN_W; two boats converging at a
+            # small angle each turn away from the other, whichever way the search finds)
+            crossing = av_x[q] and (ve2[p] - ve[q]) ** 2 + (vn2[p] - vn[q]) ** 2 >= SIDE_MIN_W * SIDE_MIN_W
+            cs[q, k_new] = 0 if not crossing else (-1 if away_p > 1e-9 else (1 if away_p < -1e-9 else 0))
             nc[q] = k_new + 1
             if code[q] != K.IA_GIVE_WAY or av_t[q] < vals[q, K.IV_TCPA]:
                 part[q] = p
