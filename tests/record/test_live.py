@@ -318,8 +318,9 @@ def test_live_crew_lanes_equal_the_replays(live_and_replay):
 # per-call code it replaced
 class _PerCallStream(LiveStream):
     """The oracle: :meth:`LiveStream.log_step` as it was before it encoded every quantity once for the
-    whole fleet (racelab commit 97c07c8, verbatim but for the names of its two caches): one archetype
-    built and ``rec.log``-ged per boat, entity and step. The new stream must log the same rows."""
+    whole fleet (racelab commit 97c07c8, verbatim but for the names of its two caches, and the per-boat
+    values, which both take from :meth:`LiveStream._begin_step`): one archetype built and
+    ``rec.log``-ged per boat, entity and step. The new stream must log the same rows."""
 
     def __init__(self, *a, **k):
         super().__init__(*a, **k)
@@ -330,53 +331,13 @@ class _PerCallStream(LiveStream):
         import math
 
         from racelab.physics.dynamics import S
-        from racelab.record.rerun_rec import (_LEVELS, KNOT, SHEET_LIMIT, _boat_laylines, _event_text, _pose_quat,
-                                              _quat_z, _wrap_deg)
-        from racelab.sim.race import target_speed
+        from racelab.record.rerun_rec import KNOT
 
         rec = self.rec
         t = float(t)
-        rec.set_time("sim_time", duration=t)
-        rec.set_time("step", sequence=int(step))
-        x = np.asarray(x, float)
-        delta = np.asarray(controls["delta"], float)
-        n = len(self.names)
-        first = self.rows == 0
-        for ev in events:                 # legs (for the laylines) and the crew lanes' event history
-            i = int(ev[1])
-            if 0 <= i < n:
-                self._lane_ev[i].append(ev)
-                if ev[2] == "race" and ev[3] == "mark":          # as rerun_rec._leg_per_step
-                    self._leg[i] = int((ev[5] or {}).get("leg", 0))
-        # every boat's values at once (the replay's formulas, rerun_rec._send_race)
-        psi = x[:, S.PSI]
-        pos = np.stack([x[:, S.X], x[:, S.Y], np.zeros(n)], 1)
-        q_pose, q_follow, q_rudder = _pose_quat(psi, x[:, S.PHI]), _quat_z(np.pi / 2 - psi), _quat_z(delta)
-        finite = np.isfinite(x).all(1)
-        if wind is not None:
-            awa = np.asarray(wind.awa, float)
-            tws = np.asarray(wind.tws, float)
-            twd = np.asarray(wind.twd, float)
-            twa = np.mod(twd - psi + np.pi, 2.0 * np.pi) - np.pi
-            beta = -np.clip(awa / 2.0, -SHEET_LIMIT, SHEET_LIMIT)
-            q_sheet = _quat_z(beta)
-            rows = {"awa": _wrap_deg(awa), "tws": tws / KNOT, "twd": np.degrees(twd) % 360.0,
-                    "vmg": (x[:, S.U] * np.cos(twa) + x[:, S.V] * np.sin(twa)) / KNOT,
-                    "sheet": np.degrees(beta)}
-            # the true-wind arrow: 10 m per knot, downwind, above the masthead (rerun_rec._send_race)
-            L = 10.0 * tws / KNOT
-            arrow = (pos + np.stack([np.zeros(n), np.zeros(n), self._mh * 1.3], 1),
-                     _quat_z(np.pi / 2 - (twd + np.pi)), np.stack([L, 0.6 * L / 10.0 + 1.0, np.ones(n)], 1))
-            target = np.full(n, np.nan)
-            lay_o, lay_a, lay_len = np.zeros((n, 3)), np.zeros((n, 2)), np.zeros(n)
-            for spec, idx in self._groups:
-                target[idx] = target_speed(spec.yacht, tws[idx], twa[idx]) / KNOT
-                lay_o[idx], lay_a[idx], lay_len[idx] = _boat_laylines(spec, self.scenario.course, np.full(len(idx), t),
-                                                                      tws[idx], twd[idx], self._leg[idx])
-            start_sp = self._sp[0] is None
-            if start_sp:                  # awa_ref signed by the starting tack (rerun_rec._send_race)
-                self._sp = [float(b.crew.awa_ref) * (1.0 if twa[i] >= 0 else -1.0)
-                            for i, b in enumerate(self.scenario.boats)]
+        # the values are the stream's own (LiveStream._begin_step): what this oracle checks is the sending
+        (x, delta, n, pos, q_pose, q_follow, q_rudder, finite, rows, q_sheet, arrow, target, lay_o, lay_a, lay_len,
+         start_sp, first) = self._begin_step(t, step, x, controls, events, wind)
         for i, b in enumerate(self.names):
             s = x[i]
             if not finite[i]:
@@ -406,30 +367,8 @@ class _PerCallStream(LiveStream):
                 rec.log(f"race/plots/speed/{b}/target", rr.Scalars(float(target[i])))
                 self._ref_laylines(b, lay_o[i], lay_a[i], float(lay_len[i]))
             elif b == self.human and obs is not None:
-                o = getattr(obs, "obs", obs)
-                beta_h = -min(max(o.awa / 2.0, -SHEET_LIMIT), SHEET_LIMIT)
-                self._log_sails(b, g, _quat_z(beta_h))
-                for q, v in {"awa": float(_wrap_deg(o.awa)), "tws": o.tws / KNOT, "twd": math.degrees(o.twd) % 360.0,
-                             "vmg": (o.u * math.cos(o.twa) + o.v * math.sin(o.twa)) / KNOT,
-                             "sheet": math.degrees(beta_h)}.items():
-                    rec.log(f"race/plots/{q}/{b}", rr.Scalars(v))
-        dt = float(self.scenario.dt)
-        if wind is not None:
-            self._log_setpoints(t, int(step), events, start_sp, dt, finite)
-        for ev in events:                 # at their own times (a decimated stream hands several steps' events)
-            tt, i, who, kind, detail, values = ev
-            i = int(i)
-            rec.set_time("sim_time", duration=float(tt))
-            rec.set_time("step", sequence=int(step) if float(tt) == t else int(round(float(tt) / dt)))
-            path = f"race/log/{self.names[i]}" if 0 <= i < n else "race/log/race"
-            rec.log(path, rr.TextLog(_event_text(who, kind, detail, values), level=_LEVELS.get(who, "INFO")))
-        touched = range(n) if first else sorted({int(ev[1]) for ev in events if 0 <= int(ev[1]) < n})
-        for i in touched:
-            self._log_lanes(i, dt)
-        self._prev = x.copy()
-        self._t_last = t
-        self.rows += 1
-
+                self._log_person_obs(b, g, obs)
+        self._end_step(t, step, x, events, wind, start_sp, finite, first)
 
     def _ref_laylines(self, b, origin, ang, length):
         from racelab.record.rerun_rec import _quat_z

@@ -271,27 +271,19 @@ class LiveStream:
             rec.log(f"race/plots/awa/{b.name}/setpoint",
                     rr.SeriesLines(colors=[_shade(color, 0.6)], names=[f"{b.name} awa_ref"], widths=[1.0]), static=True)
 
-    def log_step(self, t: float, step: int, x, controls: dict, events=(), obs=None, wind=None) -> None:
-        """Log one step: states ``x`` (N, 8), actuators, the step's events ``(t, i, who, kind, detail,
-        values)``.
-
-        ``wind`` (optional): the step's wind at every boat, anything with arrays (N,) ``awa`` [rad],
-        ``tws`` [m/s], ``twd`` [rad] (the engines' :class:`racelab.sim.loop.StepWind`, ``aws`` unused):
-        then AWA/TWS/TWD/VMG, the sheeting angle and the sails, the wind arrow, the laylines, the
-        target speed and the AWA setpoint are logged for every boat, as in the replay. Without it,
-        ``obs`` (optional: the person's boat's NavContext or Observation) gives the wind plots and
-        the sails for the person's boat only. The crew lanes come from the events either way. The
-        arrays are logged before returning, never kept (the events are: the lanes are a fold over
-        each boat's events so far).
-        """
-        rec = self.rec
-        t = float(t)
-        rec.set_time("sim_time", duration=t)
-        rec.set_time("step", sequence=int(step))
+    def _begin_step(self, t: float, step: int, x, controls: dict, events, wind):
+        """A step's times set on the recording, and every boat's values of it at once (one NumPy call per
+        quantity, one per yacht for the polar and the laylines; the replay's formulas,
+        ``rerun_rec._send_race``), after folding the step's events into each boat's leg and crew-lane
+        history: ``(x, delta, n, pos, q_pose, q_follow, q_rudder, finite, rows, q_sheet, arrow, target,
+        lay_o, lay_a, lay_len, start_sp, first)``, the wind's entries None without ``wind``, ``first``
+        on the stream's first row. What :meth:`log_step` then sends."""
+        self.rec.set_time("sim_time", duration=t)
+        self.rec.set_time("step", sequence=int(step))
+        first = self.rows == 0
         x = np.asarray(x, float)
         delta = np.asarray(controls["delta"], float)
         n = len(self.names)
-        first = self.rows == 0
         for ev in events:                 # legs (for the laylines) and the crew lanes' event history
             i = int(ev[1])
             if 0 <= i < n:
@@ -327,6 +319,28 @@ class LiveStream:
             if start_sp:                  # awa_ref signed by the starting tack (rerun_rec._send_race)
                 self._sp = [float(b.crew.awa_ref) * (1.0 if twa[i] >= 0 else -1.0)
                             for i, b in enumerate(self.scenario.boats)]
+        else:
+            rows = q_sheet = arrow = target = lay_o = lay_a = lay_len = None
+            start_sp = False
+        return (x, delta, n, pos, q_pose, q_follow, q_rudder, finite, rows, q_sheet, arrow, target, lay_o, lay_a,
+                lay_len, start_sp, first)
+
+    def log_step(self, t: float, step: int, x, controls: dict, events=(), obs=None, wind=None) -> None:
+        """Log one step: states ``x`` (N, 8), actuators, the step's events ``(t, i, who, kind, detail,
+        values)``.
+
+        ``wind`` (optional): the step's wind at every boat, anything with arrays (N,) ``awa`` [rad],
+        ``tws`` [m/s], ``twd`` [rad] (the engines' :class:`racelab.sim.loop.StepWind`, ``aws`` unused):
+        then AWA/TWS/TWD/VMG, the sheeting angle and the sails, the wind arrow, the laylines, the
+        target speed and the AWA setpoint are logged for every boat, as in the replay. Without it,
+        ``obs`` (optional: the person's boat's NavContext or Observation) gives the wind plots and
+        the sails for the person's boat only. The crew lanes come from the events either way. The
+        arrays are logged before returning, never kept (the events are: the lanes are a fold over
+        each boat's events so far).
+        """
+        t = float(t)
+        (x, delta, n, pos, q_pose, q_follow, q_rudder, finite, rows, q_sheet, arrow, target, lay_o, lay_a, lay_len,
+         start_sp, first) = self._begin_step(t, step, x, controls, events, wind)
         # Each quantity is encoded to Arrow once for the whole fleet (the SDK's own encoders: the same
         # descriptors, dtypes and float32 rounding as one archetype per boat and call); each boat's row
         # is a zero-copy slice of it, sent by self._send (see _sender). Per boat and step that leaves
@@ -377,17 +391,32 @@ class LiveStream:
                     self._turn_row(f"{base}/yacht/{sail}", g[f"{sail}_pivot"], q_sheet[i], sheet_q, i)
                 send(base + "/wind", _row(arrow_b, i))
             elif b == self.human and obs is not None:
-                o = getattr(obs, "obs", obs)
-                beta_h = -min(max(o.awa / 2.0, -SHEET_LIMIT), SHEET_LIMIT)
-                self._log_sails(b, g, _quat_z(beta_h))
-                for q, v in {"awa": float(_wrap_deg(o.awa)), "tws": o.tws / KNOT, "twd": math.degrees(o.twd) % 360.0,
-                             "vmg": (o.u * math.cos(o.twa) + o.v * math.sin(o.twa)) / KNOT,
-                             "sheet": math.degrees(beta_h)}.items():
-                    rec.log(f"race/plots/{q}/{b}", rr.Scalars(v))
+                self._log_person_obs(b, g, obs)
+        self._end_step(t, step, x, events, wind, start_sp, finite, first)
+
+    def _log_person_obs(self, b: str, g: dict, obs) -> None:
+        """Without the step's wind: the person's boat's sails and wind plots from its observation ``obs``
+        (a NavContext or an Observation), one ``rr.log`` each."""
+        rec = self.rec
+        o = getattr(obs, "obs", obs)
+        beta_h = -min(max(o.awa / 2.0, -SHEET_LIMIT), SHEET_LIMIT)
+        self._log_sails(b, g, _quat_z(beta_h))
+        for q, v in {"awa": float(_wrap_deg(o.awa)), "tws": o.tws / KNOT, "twd": math.degrees(o.twd) % 360.0,
+                     "vmg": (o.u * math.cos(o.twa) + o.v * math.sin(o.twa)) / KNOT,
+                     "sheet": math.degrees(beta_h)}.items():
+            rec.log(f"race/plots/{q}/{b}", rr.Scalars(v))
+
+    def _end_step(self, t: float, step: int, x, events, wind, start_sp: bool, finite, first: bool) -> None:
+        """The rest of a step after the boats' rows: the AWA setpoints (with ``wind``), the events as text
+        at their own times (a decimated stream hands several steps' events), the crew lanes of the boats
+        the events touched (every boat's on the first row), and the step's state kept for the next
+        track segment."""
+        rec = self.rec
+        n = len(self.names)
         dt = float(self.scenario.dt)
         if wind is not None:
             self._log_setpoints(t, int(step), events, start_sp, dt, finite)
-        for ev in events:                 # at their own times (a decimated stream hands several steps' events)
+        for ev in events:
             tt, i, who, kind, detail, values = ev
             i = int(i)
             rec.set_time("sim_time", duration=float(tt))
