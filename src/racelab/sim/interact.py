@@ -368,9 +368,9 @@ def _vo_joint(x, p, qs, cds, sides, m, twd, ve, vn, va, vb, sp, max_duck, bl, pr
     keep = prev == prev
     pside = np.zeros(m, dtype=np.int64)
     if keep:
+        vx, vy = sp * math.sin(prev), sp * math.cos(prev)
         for c in range(m):
             q = qs[c]
-            vx, vy = sp * math.sin(prev), sp * math.cos(prev)
             if (ve[q] - vx) ** 2 + (vn[q] - vy) ** 2 >= SIDE_MIN_W * SIDE_MIN_W:
                 pside[c] = _pass_side(x, p, q, vx, vy, ve, vn)
     step_a = 2.0 * math.pi / 180.0
