@@ -299,18 +299,6 @@ def _clear_ratio(x, p, q, vx, vy, ve, vn, cd):
 
 
 @njit(error_model="numpy")
-def _clear_ratio2(x, p, q, vx, vy, ve, vn, va, vb, cd):
-    """:func:`_clear_ratio` against both of q's predicted velocities, (ve, vn) and (va, vb), the smaller:
-    they differ only for a boat in a tack, predicted on its new tack (ve, vn) and on its present track
-    (va, vb): which of the two it sails in the next seconds depends on how the tack goes (a slow tack
-    from a reach lingers head to wind, moving on its present course)."""
-    r = _clear_ratio(x, p, q, vx, vy, ve, vn, cd)
-    if va[q] != ve[q] or vb[q] != vn[q]:
-        r = min(r, _clear_ratio(x, p, q, vx, vy, va, vb, cd))
-    return r
-
-
-@njit(error_model="numpy")
 def _search_turn(k, step_a, lo, lim):
     """The k-th turn of the avoidance search (0, +a, -a, +2a, -2a, ...: alternating away from and towards
     the wind) and where it lies: 0 inside [lo, lim], -1 outside (skip it), +1 outside on both sides
@@ -325,8 +313,10 @@ def _search_turn(k, step_a, lo, lim):
 def _vo_joint(x, p, qs, cds, sides, m, twd, ve, vn, va, vb, sp, max_duck, bl, prev, h0):
     """The smallest course change of p (2 deg steps, alternating away from and towards the wind), between
     close-hauled (|TWA| 40 deg) and |TWA| max_duck (further off the wind; on a run past a gybe), whose
-    straight track at speed sp passes each of the m boats qs[:m] (moving on, at (ve, vn) and at (va, vb):
-    :func:`_clear_ratio2`) at >= its clearance cds[k]; else the turn with the largest worst-case ratio
+    straight track at speed sp passes each of the m boats qs[:m] (moving on, at (ve, vn) and, where it
+    differs, at (va, vb): a boat in a tack, predicted on its new tack and on its present track, since which
+    of the two it sails in the next seconds depends on how the tack goes; a slow tack from a reach lingers
+    head to wind, moving on) at >= its clearance cds[k]; else the turn with the largest worst-case ratio
     (CPA / clearance). A signed turn [rad] from the heading ``h0`` (+ = away from the wind on port,
     clockwise): a velocity-obstacle search. ``h0`` is the course p prefers: its present heading, or for a
     ducking boat the course it comes back to (:func:`racelab.crew.fleet_kernels.duck_resume`), so that a
@@ -366,6 +356,11 @@ def _vo_joint(x, p, qs, cds, sides, m, twd, ve, vn, va, vb, sp, max_duck, bl, pr
     if luff_only and bear_only:
         luff_only = bear_only = False
     keep = prev == prev
+    # which conflicts have a second predicted velocity (a boat in a tack), known before the turn loops (a
+    # helper testing both per turn cost the detection half as much again at 1000 boats)
+    alt = np.zeros(m, dtype=np.bool_)
+    for c in range(m):
+        alt[c] = va[qs[c]] != ve[qs[c]] or vb[qs[c]] != vn[qs[c]]
     pside = np.zeros(m, dtype=np.int64)
     if keep:
         vx, vy = sp * math.sin(prev), sp * math.cos(prev)
@@ -393,7 +388,8 @@ def _vo_joint(x, p, qs, cds, sides, m, twd, ve, vn, va, vb, sp, max_duck, bl, pr
             if pside[c] != 0 and _pass_side(x, p, q, vx, vy, ve, vn) != pside[c]:
                 ok = False
                 break
-            if _clear_ratio2(x, p, q, vx, vy, ve, vn, va, vb, cds[c]) < 1.0:
+            if _clear_ratio(x, p, q, vx, vy, ve, vn, cds[c]) < 1.0 or \
+                    (alt[c] and _clear_ratio(x, p, q, vx, vy, va, vb, cds[c]) < 1.0):
                 ok = False
                 break
         if not ok:
@@ -426,7 +422,9 @@ def _vo_joint(x, p, qs, cds, sides, m, twd, ve, vn, va, vb, sp, max_duck, bl, pr
             q = qs[c]
             if pside[c] != 0 and _pass_side(x, p, q, vx, vy, ve, vn) != pside[c]:
                 same = False
-            r = _clear_ratio2(x, p, q, vx, vy, ve, vn, va, vb, cds[c])
+            r = _clear_ratio(x, p, q, vx, vy, ve, vn, cds[c])
+            if alt[c]:
+                r = min(r, _clear_ratio(x, p, q, vx, vy, va, vb, cds[c]))
             if r < worst:
                 worst = r
         ok_side = not ((luff_only and a_try > 0.0) or (bear_only and a_try < 0.0))
@@ -747,7 +745,7 @@ def _detect_nb(x, twd, awa, race, active, bl, duck_state, pref, tacking, fmax, s
                 close = rx * rx + ry * ry < (1.5 * lb) ** 2      # already too close: separate, whatever t*
                 ts, ds = _cpa(rx, ry, ve[j] - ve[i], vn[j] - vn[i])
                 if tacking[i] or tacking[j]:
-                    # the tacking boat on its present track too (_clear_ratio2): the nearer closest approach
+                    # the tacking boat on its present track too (as _vo_joint): the nearer closest approach
                     ts_a, ds_a = _cpa(rx, ry, va[j] - va[i], vb[j] - vb[i])
                     if ts_a > 0.0 and (ts <= 0.0 or ds_a < ds):
                         ts, ds = ts_a, ds_a
