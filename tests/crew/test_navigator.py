@@ -1301,3 +1301,20 @@ def test_downwind_decisions_mirror_about_the_wind_axis(x, y, twd, twa):
     assert [k for k, _ in a[0]] == [k for k, _ in b[0]] and a[1] == b[1]
     assert all((ga is None and gb is None) or ga == -gb for (_, ga), (_, gb) in zip(a[0], b[0]))
     assert a[2] == pytest.approx([-h for h in b[2]], abs=1e-9)
+
+
+def test_direct_mode_steers_the_heading_whose_course_makes_good_the_aim_bearing():
+    """Rule 6's direct mode allows for leeway: the heading it sends is the aim bearing minus the drift angle
+    atan2(v, u), so that the course through the water (heading + drift) points at the aim. Close-hauled on
+    starboard a boat drifts to port (v < 0): it heads above the aim. Nearly stopped (u < 0.5 m/s) it
+    steers the bearing itself. The compiled crew computes the same number."""
+    from racelab.crew import fleet_kernels as K
+    from racelab.crew.navigator import LEEWAY_MIN_U, direct_heading
+    aim = math.radians(300.0)
+    for u, v in ((4.0, -0.5), (4.0, 0.5), (2.0, -0.3), (5.0, 0.0)):
+        h = direct_heading(aim, u, v)
+        assert wrap_pi(h + math.atan2(v, u) - aim) == pytest.approx(0.0, abs=1e-12)
+        assert K.direct_heading(aim, u, v) == h
+    assert wrap_pi(direct_heading(aim, 4.0, -0.5) - aim) > 0.0          # drifting to port: heads to starboard of it
+    assert direct_heading(aim, 0.5 * LEEWAY_MIN_U, -0.3) == aim
+    assert K.direct_heading(aim, 0.5 * LEEWAY_MIN_U, -0.3) == aim

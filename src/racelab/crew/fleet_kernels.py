@@ -98,6 +98,7 @@ R_BOUND, R_HEADER, R_LAYLINE, R_RECOVERY, R_APPROACH, R_DIRECT = 1, 2, 3, 4, 5, 
 R_OVERSTOOD = 7       # navigator.RULE_OVERSTOOD (racelab's rule 7: overstood / passed-mark recovery)
 _RULE7_MAX_TWA = 85.0 * (math.pi / 180.0)   # navigator.RULE7_MAX_TWA
 _FINISH_RETURN_MARGIN = 0.1                 # navigator.FINISH_RETURN_MARGIN [boat lengths]
+_LEEWAY_MIN_U = 0.5                         # navigator.LEEWAY_MIN_U [m/s]
 R_DOWNWIND = 8        # navigator.RULE_DOWNWIND (the run entry)
 # leg table columns
 _names_leg = "X0 Y0 X1 Y1 BEARING LENGTH BOUND IS_LINE LX1 LY1 LX2 LY2 SIG FAVOURED INDEX LAST_ABEAM".split()
@@ -705,6 +706,14 @@ def nav_start_reference(fs, is_, i, t, side):
 
 
 @_kernel()
+def direct_heading(aim, u, v):
+    """navigator.direct_heading: the heading [rad] whose course through the water is ``aim`` (leeway allowed for)."""
+    if u < _LEEWAY_MIN_U:
+        return aim
+    return wrap(aim - math.atan2(v, u))
+
+
+@_kernel()
 def nav_new_leg(fs, is_, i):
     """navigator._new_leg state reset (the event is emitted at the next crew step)."""
     fs[i, FS_N_TWD_REF] = _NAN
@@ -945,7 +954,7 @@ def nav_gybe(fp, fs, is_, i, t, code, rk, twd, dist, run_a, vals, E):
 
 
 @_kernel()
-def nav_run(fp, fs, is_, i, t, twd, twd_f, heading, aim, twa, twa_needed, dist, run_a, beta, upwind, returning,
+def nav_run(fp, fs, is_, i, t, twd, twd_f, heading, aim, aim_h, twa, twa_needed, dist, run_a, beta, upwind, returning,
             offset, bound, leg_bearing, bl, E):
     """navigator._run_step: back to direct (near the target, fetching it, no longer a run), downwind rules
     3 (layline), 1 (bounds), 2 (header), else hold the run angle on this gybe."""
@@ -957,14 +966,14 @@ def nav_run(fp, fs, is_, i, t, twd, twd_f, heading, aim, twa, twa_needed, dist, 
             why = 4.0 if dist <= fp[i, FP_DIRECT_DISTANCE] else (5.0 if fetch else 6.0)
             fs[i, FS_N_AWA_MAG] = _awa_magnitude(fs, i)
             emit(ev_n, ev_b, ev_c, ev_t, ev_v, i, EV_DIRECT, t,
-                 (dist, aim, twa_needed, twa, abs(twa_needed) - abs(twa), float(R_DIRECT), why, bl,
+                 (dist, aim_h, twa_needed, twa, abs(twa_needed) - abs(twa), float(R_DIRECT), why, bl,
                   fp[i, FP_DIRECT_DISTANCE], run_a, float(s)))
-            if not helm_set_heading(fs, is_, i, aim, t, E):
+            if not helm_set_heading(fs, is_, i, aim_h, t, E):
                 fs[i, FS_N_RETRY] = t + max(fp[i, FP_MIN_TACK_INTERVAL], 1.0)
             else:
                 is_[i, IS_N_STATE] = N_DIRECT
                 fs[i, FS_N_TWA_CLOSE] = beta
-                fs[i, FS_N_HEAD_SENT] = aim
+                fs[i, FS_N_HEAD_SENT] = aim_h
         return
     # downwind rule 3: the other gybe's layline
     q = -s * twa_needed
@@ -1144,7 +1153,8 @@ def nav_step(fp, ip, fs, is_, legs, tws_grid, beat_tab, vmg_tab, i, t, x, y, hea
 
     # 1. the run strategy, direct-mode upkeep
     if st == N_RUN:
-        nav_run(fp, fs, is_, i, t, twd, twd_f, heading, aim, twa, twa_needed, dist, run_a, beta, upwind, returning,
+        nav_run(fp, fs, is_, i, t, twd, twd_f, heading, aim, direct_heading(aim, u, v), twa, twa_needed, dist, run_a,
+                beta, upwind, returning,
                 offset, bound, lg[L_BEARING], bl, E)
         return
     if st == N_DIRECT:
@@ -1174,9 +1184,10 @@ def nav_step(fp, ip, fs, is_, legs, tws_grid, beat_tab, vmg_tab, i, t, x, y, hea
             fs[i, FS_N_HEAD_SENT] = _NAN
             return
         hs = fs[i, FS_N_HEAD_SENT]
-        if hs != hs or abs(wrap(aim - hs)) >= fp[i, FP_DIRECT_HEADING_TOL]:
-            if helm_set_heading(fs, is_, i, aim, t, E):
-                fs[i, FS_N_HEAD_SENT] = aim
+        h_d = direct_heading(aim, u, v)
+        if hs != hs or abs(wrap(h_d - hs)) >= fp[i, FP_DIRECT_HEADING_TOL]:
+            if helm_set_heading(fs, is_, i, h_d, t, E):
+                fs[i, FS_N_HEAD_SENT] = h_d
         return
 
     # 2. rule 6: direct (navigator._direct_entry)
@@ -1209,16 +1220,17 @@ def nav_step(fp, ip, fs, is_, legs, tws_grid, beat_tab, vmg_tab, i, t, x, y, hea
                 twa_close = abs(twa)
         if go:
             fs[i, FS_N_AWA_MAG] = _awa_magnitude(fs, i)
+            h_d = direct_heading(aim, u, v)
             emit(ev_n, ev_b, ev_c, ev_t, ev_v, i, EV_DIRECT, t,
-                 (dist, aim, twa_needed, twa, abs(twa_needed) - abs(twa),
+                 (dist, h_d, twa_needed, twa, abs(twa_needed) - abs(twa),
                   float(R_OVERSTOOD) if why == 3.0 else float(R_DIRECT), why, bl,
                   fp[i, FP_DIRECT_DISTANCE], fp[i, FP_FETCH_BEAR_AWAY]))
-            if not helm_set_heading(fs, is_, i, aim, t, E):
+            if not helm_set_heading(fs, is_, i, h_d, t, E):
                 fs[i, FS_N_RETRY] = t + max(fp[i, FP_MIN_TACK_INTERVAL], 1.0)
             else:
                 is_[i, IS_N_STATE] = N_DIRECT
                 fs[i, FS_N_TWA_CLOSE] = twa_close
-                fs[i, FS_N_HEAD_SENT] = aim
+                fs[i, FS_N_HEAD_SENT] = h_d
                 return
 
     # fleet tactics (clean air, covering) before the strategy rules, outside the mark's approach zone

@@ -233,7 +233,9 @@ Implementation choices (not in [1])
   away at least ``fetch_bear_away_angle`` (default 10 deg; ``None`` = only within
   ``direct_distance``), so a big lift does not carry the boat far to windward of the mark. It aims at a
   point ``mark_clearance`` to the correct side of the mark (to the boat's starboard for a port
-  rounding), so that the rounding gate ray (:func:`racelab.course.passed_mark`) is crossed cleanly.
+  rounding), so that the rounding gate ray (:func:`racelab.course.passed_mark`) is crossed cleanly,
+  and allows for leeway: its heading is the one whose course through the water points there
+  (:func:`direct_heading`; racelab's, [1] does not say).
 * Off-wind legs (the leg is not UPWIND by :func:`racelab.course.leg_type` at the current TWD): the
   navigator sails straight to the target in heading mode whenever it lies at least ``beat_angle``
   off the wind and no deeper than the VPP run angle; deeper, the downwind strategy sails the run
@@ -441,6 +443,21 @@ class NavContext(NamedTuple):
     #: the yacht's best-VMG run TWA at the current TWS, from the VPP, in (pi/2, pi] [rad]; NaN = unknown
     #: (no downwind strategy)
     run_angle: float = math.nan
+
+
+#: below this surge speed [m/s] the leeway angle is not allowed for (a boat nearly stopped drifts anyhow)
+LEEWAY_MIN_U = 0.5
+
+
+def direct_heading(aim: float, u: float, v: float) -> float:
+    """The heading [rad] whose course through the water is the bearing ``aim`` [rad]: rule 6's direct mode
+    allows for leeway. The course is the heading plus the drift angle atan2(v, u) (sway v, + to starboard;
+    surge u), so the heading is ``aim - atan2(v, u)``; at surge below LEEWAY_MIN_U, ``aim``. Steered at
+    the aim bearing itself, a boat close-hauled 50 m from the mark (leeway 6-7 deg) made 6 m to leeward
+    and passed it on the wrong side."""
+    if u < LEEWAY_MIN_U:
+        return aim
+    return _wrap(aim - math.atan2(v, u))
 
 
 class _Geo(NamedTuple):
@@ -665,11 +682,12 @@ class Navigator:
                    rule: int = RULE_DIRECT) -> bool:
         t = ctx.obs.t
         self._awa_mag = self._helm_awa_magnitude(helm)
-        evs = list(helm.set_heading(g.aim_bearing, t))
+        h = direct_heading(g.aim_bearing, ctx.obs.u, ctx.obs.v)
+        evs = list(helm.set_heading(h, t))
         events.append(event(t, self.who, "direct",
                             f"direct: {why}; {g.dist:.0f} m ({g.dist / ctx.boat_length:.1f} lengths) from "
-                            f"{ctx.leg.target.name}, heading {_deg(g.aim_bearing) % 360:.1f} deg",
-                            dist_to_mark=g.dist, heading_ref=g.aim_bearing, twa_needed=g.twa_needed,
+                            f"{ctx.leg.target.name}, heading {_deg(h) % 360:.1f} deg",
+                            dist_to_mark=g.dist, heading_ref=h, twa_needed=g.twa_needed,
                             twa=ctx.obs.twa, bear_away=abs(g.twa_needed) - abs(ctx.obs.twa), rule=rule))
         events.extend(evs)
         if self._rejected(evs):
@@ -677,7 +695,7 @@ class Navigator:
             return False
         self.state = "direct"
         self._twa_close = twa_close
-        self._heading_sent = g.aim_bearing
+        self._heading_sent = h
         return True
 
     # ---- geometry --------------------------------------------------------------------------------
@@ -1096,10 +1114,11 @@ class Navigator:
             self._twa_close = None
             self._heading_sent = None
             return
-        if self._heading_sent is None or abs(_wrap(g.aim_bearing - self._heading_sent)) >= p.direct_heading_tolerance:
-            evs = list(helm.set_heading(g.aim_bearing, t))
+        h = direct_heading(g.aim_bearing, obs.u, obs.v)
+        if self._heading_sent is None or abs(_wrap(h - self._heading_sent)) >= p.direct_heading_tolerance:
+            evs = list(helm.set_heading(h, t))
             if not self._rejected(evs):
-                self._heading_sent = g.aim_bearing
+                self._heading_sent = h
             events.extend(evs)
 
     # ---- downwind strategy -----------------------------------------------------------------------
