@@ -494,6 +494,41 @@ def test_a_boat_near_a_tacking_boat_clears_both_its_new_tack_and_its_present_tra
     assert abs(np.mod(vals_m[1, K.IV_AIM] + aim + math.pi, 2 * math.pi) - math.pi) < 1e-9
 
 
+def test_a_tacking_boat_is_predicted_on_the_tack_of_its_target_heading():
+    """A boat ending a tack onto starboard (wind from the north) overshot to 300 deg and heads back up to its
+    target, 315 deg: it turns clockwise, the way a tack onto port turns. Predicted from its yaw rate it was
+    on port, close-hauled at 45 deg, sailing away from the boats its real course crosses (found tracing a
+    windward-mark contact of benchmarks/fleet_traffic.py); from its target heading it is on starboard, at
+    315 deg. Without a target the yaw rate still decides; the mirror image gives the mirrored answer."""
+    from racelab.sim.interact import BEAT_TWA, _tack_velocity
+    for sgn in (1.0, -1.0):
+        x = np.zeros((1, 8))
+        x[0, [2, 4, 7]] = sgn * math.radians(-60.0), 3.0, sgn * 0.1
+        ve, vn = _tack_velocity(x, 0, 0.0, sgn * math.radians(-45.0), 3.0)
+        assert ve == pytest.approx(3.0 * math.sin(-sgn * BEAT_TWA)) and vn == pytest.approx(3.0 * math.cos(BEAT_TWA))
+        ve, vn = _tack_velocity(x, 0, 0.0, math.nan, 3.0)             # no target: the way it turns
+        assert ve == pytest.approx(3.0 * math.sin(sgn * BEAT_TWA)) and vn == pytest.approx(3.0 * math.cos(BEAT_TWA))
+        x[0, 7] = 0.0                                                   # neither: its present velocity
+        ve, vn = _tack_velocity(x, 0, 0.0, math.nan, 3.0)
+        assert (ve, vn) == pytest.approx((3.0 * math.sin(x[0, 2]), 3.0 * math.cos(x[0, 2])))
+
+
+def test_course_prefs_give_a_tacking_boat_its_target_and_a_ducking_boat_its_course_back():
+    """The course each boat is about to sail, for the interaction detection: the helm's target heading of a
+    boat in a tack (set at the tack's start), the course a ducking boat comes back to (its |TWA| when the
+    duck began, on its present tack), NaN for a boat sailing on."""
+    fs, is_ = np.full((3, K.NFS), np.nan), np.zeros((3, K.NIS), np.int64)
+    x = np.zeros((3, 8))
+    x[:, 2] = math.radians(330.0)                                       # all on starboard, wind from the north
+    is_[0, K.IS_MODE], fs[0, K.FS_M_HT] = K.M_TACK_PID, math.radians(45.0)
+    is_[1, K.IS_N_STATE], fs[1, K.FS_D_TWA] = K.N_DUCK, math.radians(120.0)
+    out = np.empty(3)
+    K.course_prefs(fs, is_, x, np.zeros(3), out)
+    assert out[0] == pytest.approx(math.radians(45.0))
+    assert np.mod(out[1], 2 * math.pi) == pytest.approx(math.radians(240.0))    # TWA 120 deg on starboard
+    assert math.isnan(out[2])
+
+
 def test_two_boats_converging_slowly_keep_no_passing_side():
     """Boat 0 runs on port (178 deg, 3.5 m/s), boat 1 on starboard 15 m abeam to its east, converging at
     10 deg and slower (3.3 m/s): they close at 0.7 m/s, with no crossing to pass ahead or astern of. Boat 0

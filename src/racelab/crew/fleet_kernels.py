@@ -1415,10 +1415,16 @@ def duck_resume(fs, is_, i, heading, twd):
 
 
 @_kernel()
-def duck_resumes(fs, is_, x, twd, out):
-    """:func:`duck_resume` of every boat into ``out`` (N,)."""
+def course_prefs(fs, is_, x, twd, out):
+    """Per boat into ``out`` (N,): the course [rad] it is about to sail, NaN for its present one. A boat in a
+    tack or gybe: the heading it turns to (the helm's target, set at the tack's start); a ducking boat: the
+    course it comes back to (:func:`duck_resume`). The interaction detection predicts a turning boat on
+    its target's tack (:func:`racelab.sim.interact._detect_nb`) and tests a ducking boat on its course."""
     for i in range(x.shape[0]):
-        out[i] = duck_resume(fs, is_, i, x[i, 2], twd[i])
+        if helm_tacking(is_, i):
+            out[i] = fs[i, FS_M_HT]
+        else:
+            out[i] = duck_resume(fs, is_, i, x[i, 2], twd[i])
 
 
 @_kernel()

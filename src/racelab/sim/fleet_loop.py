@@ -254,7 +254,7 @@ def run_segment(loop, max_steps, dt, cdt, k_ctl, parallel,
                         m = is_[i, K.IS_MODE]
                         tacking[i] = m == K.M_TACK_PID or m == K.M_TACK_PRESC
                     have_awa[0] = 1
-                    K.duck_resumes(fs, is_, x, td_eff, duck_pref)
+                    K.course_prefs(fs, is_, x, td_eff, duck_pref)
                     reach = detect_radius(x, active, bl, ia_par)
                     moved = 0.0
                     for i in range(n):

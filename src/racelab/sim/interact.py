@@ -276,6 +276,22 @@ def _pref_velocity(x, i, pref, spd, ve, vn):
 
 
 @njit(error_model="numpy")
+def _tack_velocity(x, i, twd_i, target, sp):
+    """The velocity (east, north) [m/s] boat i in a tack is predicted on: close-hauled (|TWA| BEAT_TWA) at
+    its present speed ``sp`` on the tack it is turning to, in the wind ``twd_i`` [rad]. That tack is the
+    one of its ``target`` heading [rad] (the helm's, set at the tack's start); without one (NaN), the way
+    it turns (the sign of its yaw rate, x[i, 7]). The yaw rate alone misreads the end of a tack: a boat
+    that overshot its new course heads back up to it, turning the other way, and was predicted on its
+    old tack. At rest in yaw with no target: its present velocity."""
+    s_new = (target - twd_i + math.pi) % (2.0 * math.pi) - math.pi if target == target else x[i, 7]
+    if s_new == 0.0:
+        sn, cs = math.sin(x[i, 2]), math.cos(x[i, 2])
+        return x[i, 4] * sn + x[i, 5] * cs, x[i, 4] * cs - x[i, 5] * sn
+    h_new = twd_i + math.copysign(BEAT_TWA, s_new)
+    return sp * math.sin(h_new), sp * math.cos(h_new)
+
+
+@njit(error_model="numpy")
 def _pass_side(x, p, q, vx, vy, ve, vn):
     """Which side p passes q on with velocity (vx, vy) [m/s]: the sign of r x w (+1 / -1)."""
     rx, ry = x[q, 0] - x[p, 0], x[q, 1] - x[p, 1]
@@ -594,9 +610,10 @@ def _detect(x, twd, awa, race, active, bl, duck_state, pref, tacking, fmax, src,
     ``code`` and ``vals`` are outputs, and carry one thing from call to call: a ducking boat's previous
     aim (``vals[:, IV_AIM]`` where ``code`` was ``IA_GIVE_WAY``), so that it keeps passing on the side it
     chose. Pass the same arrays every call (fresh zeros only lose that memory). ``pref``: per boat, the
-    course [rad] a ducking boat comes back to (:func:`racelab.crew.fleet_kernels.duck_resume`), NaN for
-    none: its conflicts are tested on that course too, and its new course searched from it (a duck lasts
-    until the course it returns to is clear). ``parallel``: the give-way
+    course [rad] it is about to sail (:func:`racelab.crew.fleet_kernels.course_prefs`), NaN for none: a
+    ducking boat's course to come back to, on which its conflicts are tested too and from which its new
+    course is searched (a duck lasts until the course it returns to is clear); a tacking boat's target
+    heading, whose tack it is predicted on. ``parallel``: the give-way
     courses and the tack checks (each boat's own row) on numba's threads; the same numbers either way."""
     nb_s, nb_e, nb = _neighbours(x, race, detect_radius(x, active, bl, par))
     _detect_nb(x, twd, awa, race, active, bl, duck_state, pref, tacking, fmax, src, par, code, part, vals,
@@ -617,13 +634,18 @@ def _detect_nb(x, twd, awa, race, active, bl, duck_state, pref, tacking, fmax, s
     va, vb = ve.copy(), vn.copy()               # the present velocities (ve, vn: predicted, see below)
     twa_a = np.empty(n)
     spd = np.empty(n)
+    has_tack_pref = False
     for i in range(n):
         twa_a[i] = (twd[i] - x[i, 2] + math.pi) % (2.0 * math.pi) - math.pi
         spd[i] = math.hypot(ve[i], vn[i])
-        if tacking[i] and x[i, 7] != 0.0:
-            # a boat in a tack is predicted close-hauled (|TWA| BEAT_TWA) on the tack it is turning to
-            h_new = twd[i] + math.copysign(BEAT_TWA, x[i, 7])
-            ve[i], vn[i] = spd[i] * math.sin(h_new), spd[i] * math.cos(h_new)
+        if tacking[i]:
+            has_tack_pref = has_tack_pref or pref[i] == pref[i]
+            ve[i], vn[i] = _tack_velocity(x, i, twd[i], pref[i], spd[i])
+    if has_tack_pref:
+        pref = pref.copy()                      # the tack targets are used for the prediction only
+        for i in range(n):
+            if tacking[i]:
+                pref[i] = np.nan
     best_t = np.full(n, np.inf)
     MAXC = 8
     nc = np.zeros(n, dtype=np.int64)
@@ -1014,7 +1036,7 @@ class Interactions:
         x = np.ascontiguousarray(x)
         twd = np.ascontiguousarray(twd, dtype=float)
         pref = np.empty(x.shape[0])
-        K.duck_resumes(crew.fs, crew.is_, x, twd, pref)
+        K.course_prefs(crew.fs, crew.is_, x, twd, pref)
         _detect(x, twd, np.ascontiguousarray(awa), self.race,
                 np.ascontiguousarray(active), self.bl, crew.nav_state, pref, crew.tacking,
                 self.fmax, self.src, self._par, self.code, self.part, self.vals)
