@@ -504,12 +504,13 @@ def test_a_tacking_boat_is_predicted_on_the_tack_of_its_target_heading():
     for sgn in (1.0, -1.0):
         x = np.zeros((1, 8))
         x[0, [2, 4, 7]] = sgn * math.radians(-60.0), 3.0, sgn * 0.1
-        ve, vn = _tack_velocity(x, 0, 0.0, sgn * math.radians(-45.0), 3.0)
+        v0 = 3.0 * math.sin(x[0, 2]), 3.0 * math.cos(x[0, 2])            # its present velocity
+        ve, vn = _tack_velocity(x, 0, 0.0, sgn * math.radians(-45.0), *v0)
         assert ve == pytest.approx(3.0 * math.sin(-sgn * BEAT_TWA)) and vn == pytest.approx(3.0 * math.cos(BEAT_TWA))
-        ve, vn = _tack_velocity(x, 0, 0.0, math.nan, 3.0)             # no target: the way it turns
+        ve, vn = _tack_velocity(x, 0, 0.0, math.nan, *v0)              # no target: the way it turns
         assert ve == pytest.approx(3.0 * math.sin(sgn * BEAT_TWA)) and vn == pytest.approx(3.0 * math.cos(BEAT_TWA))
         x[0, 7] = 0.0                                                   # neither: its present velocity
-        ve, vn = _tack_velocity(x, 0, 0.0, math.nan, 3.0)
+        ve, vn = _tack_velocity(x, 0, 0.0, math.nan, *v0)
         assert (ve, vn) == pytest.approx((3.0 * math.sin(x[0, 2]), 3.0 * math.cos(x[0, 2])))
 
 

@@ -954,7 +954,7 @@ def nav_gybe(fp, fs, is_, i, t, code, rk, twd, dist, run_a, vals, E):
 
 
 @_kernel()
-def nav_run(fp, fs, is_, i, t, twd, twd_f, heading, aim, aim_h, twa, twa_needed, dist, run_a, beta, upwind, returning,
+def nav_run(fp, fs, is_, i, t, twd, twd_f, heading, aim, u, v, twa, twa_needed, dist, run_a, beta, upwind, returning,
             offset, bound, leg_bearing, bl, E):
     """navigator._run_step: back to direct (near the target, fetching it, no longer a run), downwind rules
     3 (layline), 1 (bounds), 2 (header), else hold the run angle on this gybe."""
@@ -965,6 +965,7 @@ def nav_run(fp, fs, is_, i, t, twd, twd_f, heading, aim, aim_h, twa, twa_needed,
         if t >= fs[i, FS_N_RETRY]:
             why = 4.0 if dist <= fp[i, FP_DIRECT_DISTANCE] else (5.0 if fetch else 6.0)
             fs[i, FS_N_AWA_MAG] = _awa_magnitude(fs, i)
+            aim_h = direct_heading(aim, u, v)
             emit(ev_n, ev_b, ev_c, ev_t, ev_v, i, EV_DIRECT, t,
                  (dist, aim_h, twa_needed, twa, abs(twa_needed) - abs(twa), float(R_DIRECT), why, bl,
                   fp[i, FP_DIRECT_DISTANCE], run_a, float(s)))
@@ -1153,9 +1154,8 @@ def nav_step(fp, ip, fs, is_, legs, tws_grid, beat_tab, vmg_tab, i, t, x, y, hea
 
     # 1. the run strategy, direct-mode upkeep
     if st == N_RUN:
-        nav_run(fp, fs, is_, i, t, twd, twd_f, heading, aim, direct_heading(aim, u, v), twa, twa_needed, dist, run_a,
-                beta, upwind, returning,
-                offset, bound, lg[L_BEARING], bl, E)
+        nav_run(fp, fs, is_, i, t, twd, twd_f, heading, aim, u, v, twa, twa_needed, dist, run_a, beta, upwind,
+                returning, offset, bound, lg[L_BEARING], bl, E)
         return
     if st == N_DIRECT:
         if nav_deep(fp, i, run_a, upwind, returning, twa_needed, dist, fp[i, FP_DIRECT_EXIT_TOL]) and t >= fs[i, FS_N_RETRY]:

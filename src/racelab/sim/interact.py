@@ -276,17 +276,17 @@ def _pref_velocity(x, i, pref, spd, ve, vn):
 
 
 @njit(error_model="numpy")
-def _tack_velocity(x, i, twd_i, target, sp):
+def _tack_velocity(x, i, twd_i, target, ve_i, vn_i):
     """The velocity (east, north) [m/s] boat i in a tack is predicted on: close-hauled (|TWA| BEAT_TWA) at
-    its present speed ``sp`` on the tack it is turning to, in the wind ``twd_i`` [rad]. That tack is the
-    one of its ``target`` heading [rad] (the helm's, set at the tack's start); without one (NaN), the way
-    it turns (the sign of its yaw rate, x[i, 7]). The yaw rate alone misreads the end of a tack: a boat
-    that overshot its new course heads back up to it, turning the other way, and was predicted on its
-    old tack. At rest in yaw with no target: its present velocity."""
+    its present speed on the tack it is turning to, in the wind ``twd_i`` [rad]. That tack is the one of
+    its ``target`` heading [rad] (the helm's, set at the tack's start); without one (NaN), the way it
+    turns (the sign of its yaw rate, x[i, 7]). The yaw rate alone misreads the end of a tack: a boat that
+    overshot its new course heads back up to it, turning the other way, and was predicted on its old
+    tack. At rest in yaw with no target: its present velocity (``ve_i``, ``vn_i``)."""
     s_new = (target - twd_i + math.pi) % (2.0 * math.pi) - math.pi if target == target else x[i, 7]
     if s_new == 0.0:
-        sn, cs = math.sin(x[i, 2]), math.cos(x[i, 2])
-        return x[i, 4] * sn + x[i, 5] * cs, x[i, 4] * cs - x[i, 5] * sn
+        return ve_i, vn_i
+    sp = math.hypot(ve_i, vn_i)
     h_new = twd_i + math.copysign(BEAT_TWA, s_new)
     return sp * math.sin(h_new), sp * math.cos(h_new)
 
@@ -640,7 +640,7 @@ def _detect_nb(x, twd, awa, race, active, bl, duck_state, pref, tacking, fmax, s
         spd[i] = math.hypot(ve[i], vn[i])
         if tacking[i]:
             has_tack_pref = has_tack_pref or pref[i] == pref[i]
-            ve[i], vn[i] = _tack_velocity(x, i, twd[i], pref[i], spd[i])
+            ve[i], vn[i] = _tack_velocity(x, i, twd[i], pref[i], ve[i], vn[i])
     if has_tack_pref:
         pref = pref.copy()                      # the tack targets are used for the prediction only
         for i in range(n):
